@@ -1,0 +1,30 @@
+find_package(doctest REQUIRED)
+include(doctest)
+
+# One doctest executable per test file; each TEST_CASE becomes a CTest test.
+# Test names must not contain commas, semicolons or brackets: doctest's --test-case filter
+# splits on commas and CMake's list parsing trips over the others.
+add_library(lirf_doctest_main OBJECT doctest_main.cpp)
+target_link_libraries(lirf_doctest_main PUBLIC doctest::doctest)
+lirf_own_target(lirf_doctest_main)
+
+function(lirf_test name)
+  cmake_parse_arguments(T "" "" "LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE lirf::lirf lirf_doctest_main doctest::doctest ${T_LIBS})
+  lirf_own_target(${name})
+  if(T_LABELS)
+    doctest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}")
+  else()
+    doctest_discover_tests(${name})
+  endif()
+endfunction()
+
+lirf_test(test_core test_core.cpp)
+lirf_test(test_concepts test_concepts.cpp)
+lirf_test(test_pendulum test_pendulum.cpp)
+
+# The bundled Bullet worlds have their own folder.
+if(TARGET lirf::envs AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/envs/CMakeLists.txt)
+  add_subdirectory(envs)
+endif()

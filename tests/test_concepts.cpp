@@ -1,0 +1,106 @@
+#include <doctest/doctest.h>
+
+#include "lirf/core/concepts.hpp"
+#include "lirf/core/history.hpp"
+#include "lirf/envs/pendulum.hpp"
+
+namespace {
+
+// A minimal world with a hidden bit, for the actionable / interactive contracts.
+struct Coin {
+  using Observation = lirf::Vec<2>;
+  using Action = lirf::Vec<1>;
+  using State = lirf::Vec<3>;
+  static constexpr int horizon = 5;
+  State s = State::Zero();
+  Observation reset(lirf::Rng& rng) { s << 0, 0, rng.bernoulli(0.5) ? 1 : 0; return observe(); }
+  lirf::Step<Observation> step(const Action& a) { s[0] += a[0]; s[1] += 1; return {observe(), 0, false}; }
+  Observation observe() const { return Observation(s[0], s[1]); }
+  State state() const { return s; }
+  Observation restore(const State& x) { s = x; return observe(); }
+  bool success() const { return s[2] > 0.5f; }
+  State sample_success(lirf::Rng&) { return State(0, 0, 1); }
+  struct Probe {
+    Coin* world;
+    using Observation = lirf::Vec<1>;
+    using Action = lirf::Vec<1>;
+    static constexpr int horizon = 2;
+    Observation reset(lirf::Rng&) { return observe(); }
+    lirf::Step<Observation> step(const Action&) { return {observe(), 0, false}; }
+    Observation observe() const { return Observation(world->s[2] > 0.5f && world->s[0] > 0 ? 1.f : 0.f); }
+  };
+  Probe probe() { return Probe{this}; }
+};
+
+struct NoHorizon {
+  using Observation = lirf::Vec<2>;
+  using Action = lirf::Vec<1>;
+  Observation reset(lirf::Rng&);
+  lirf::Step<Observation> step(const Action&);
+  Observation observe() const;
+};
+struct DynamicObs {
+  using Observation = Eigen::VectorXf;
+  using Action = lirf::Vec<1>;
+  static constexpr int horizon = 3;
+  Observation reset(lirf::Rng&);
+  lirf::Step<Observation> step(const Action&);
+  Observation observe() const;
+};
+struct DoubleAction {
+  using Observation = lirf::Vec<2>;
+  using Action = Eigen::Vector2d;
+  static constexpr int horizon = 3;
+  Observation reset(lirf::Rng&);
+  lirf::Step<Observation> step(const Action&);
+  Observation observe() const;
+};
+struct ConstantPolicy {
+  using Observation = lirf::Vec<3>;
+  using Action = lirf::Vec<1>;
+  lirf::Vec<1> act(const lirf::Vec<3>&, lirf::Rng&, bool) { return lirf::Vec<1>::Zero(); }
+};
+struct Threshold {
+  float logit(const lirf::Vec<2>& o) const { return o[0]; }
+  float probability(const lirf::Vec<2>& o) const { return 1.f / (1.f + std::exp(-o[0])); }
+};
+
+}  // namespace
+
+static_assert(lirf::Environment<lirf::Pendulum>);
+static_assert(!lirf::ActionableEnvironment<lirf::Pendulum>);
+static_assert(lirf::InteractiveEnvironment<Coin>);
+static_assert(!lirf::Environment<NoHorizon>);
+static_assert(!lirf::Environment<DynamicObs>);
+static_assert(!lirf::Environment<DoubleAction>);
+static_assert(!lirf::Environment<int>);
+static_assert(lirf::PolicyFor<ConstantPolicy, lirf::Pendulum>);
+static_assert(!lirf::PolicyFor<ConstantPolicy, Coin>);
+static_assert(lirf::Classifier<Threshold, lirf::Vec<2>>);
+static_assert(!lirf::Classifier<ConstantPolicy, lirf::Vec<2>>);
+// The history wrapper keeps every contract its world satisfies.
+static_assert(lirf::Environment<lirf::History<lirf::Pendulum, 4>>);
+static_assert(!lirf::ActionableEnvironment<lirf::History<lirf::Pendulum, 4>>);
+static_assert(lirf::InteractiveEnvironment<lirf::History<Coin, 3>>);
+static_assert(std::same_as<lirf::History<Coin, 3>::Observation, lirf::Vec<6>>);
+static_assert(std::same_as<lirf::FrameOf<lirf::History<Coin, 3>>, lirf::Vec<2>>);
+
+TEST_CASE("History stacks the last H observations newest first and refills on reset and restore") {
+  lirf::Rng rng(1);
+  lirf::History<Coin, 3> env;
+  auto o = env.reset(rng);
+  CHECK(o == lirf::Vec<6>(0, 0, 0, 0, 0, 0));
+  env.step(lirf::Vec<1>(2));
+  o = env.step(lirf::Vec<1>(3)).observation;
+  CHECK(o == lirf::Vec<6>(5, 2, 2, 1, 0, 0));
+  o = env.step(lirf::Vec<1>(1)).observation;
+  CHECK(o == lirf::Vec<6>(6, 3, 5, 2, 2, 1));
+  CHECK(env.observe() == o);
+  CHECK(lirf::frame(env) == lirf::Vec<2>(6, 3));
+  o = env.restore(Coin::State(1, 1, 1));
+  CHECK(o == lirf::Vec<6>(1, 1, 1, 1, 1, 1));
+  CHECK(env.success());
+  auto probe = env.probe();
+  static_assert(std::same_as<decltype(probe)::Observation, lirf::Vec<3>>);
+  CHECK(probe.reset(rng) == lirf::Vec<3>(1, 1, 1));
+}

@@ -1,0 +1,47 @@
+#include <doctest/doctest.h>
+
+#include <string>
+
+#include "lirf/core/error.hpp"
+#include "lirf/core/random.hpp"
+
+TEST_CASE("Rng gives the same stream for the same seed and another for another seed") {
+  lirf::Rng a(42), b(42), c(43);
+  for (int i = 0; i < 1000; ++i) {
+    const double x = a.normal(), y = b.normal();
+    CHECK(x == y);
+  }
+  CHECK(a.uniform() != c.uniform());
+}
+
+TEST_CASE("Rng uniform and normal variates have the right moments") {
+  lirf::Rng rng(7);
+  const int n = 200000;
+  double su = 0, sn = 0, sn2 = 0;
+  for (int i = 0; i < n; ++i) {
+    const double u = rng.uniform();
+    CHECK_MESSAGE((u >= 0.0 && u < 1.0), u);
+    su += u;
+    const double z = rng.normal();
+    sn += z;
+    sn2 += z * z;
+  }
+  CHECK(su / n == doctest::Approx(0.5).epsilon(0.01));
+  CHECK(sn / n == doctest::Approx(0.0).epsilon(0.01));
+  CHECK(sn2 / n == doctest::Approx(1.0).epsilon(0.01));
+  int counts[5] = {};
+  for (int i = 0; i < 50000; ++i) ++counts[rng.index(5)];
+  for (int k : counts) CHECK(k == doctest::Approx(10000).epsilon(0.05));
+  CHECK_THROWS_AS(rng.index(0), lirf::Error);
+}
+
+TEST_CASE("Error says what and where and the value") {
+  try {
+    lirf::require(false, "SacConfig", "batch_size must be positive", -3);
+    FAIL("require did not throw");
+  } catch (const lirf::Error& e) {
+    CHECK(std::string(e.what()) == "SacConfig: batch_size must be positive (got -3)");
+    CHECK(e.where() == "SacConfig");
+    CHECK(e.value() == "-3");
+  }
+}
