@@ -23,6 +23,9 @@ endfunction()
 lirf_test(test_core test_core.cpp)
 lirf_test(test_concepts test_concepts.cpp)
 lirf_test(test_pendulum test_pendulum.cpp)
+lirf_test(test_io test_io.cpp)
+lirf_test(test_nn test_nn.cpp)
+lirf_test(test_sac test_sac.cpp)
 
 # The bundled Bullet worlds have their own folder.
 if(TARGET lirf::envs AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/envs/CMakeLists.txt)

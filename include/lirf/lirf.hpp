@@ -1,0 +1,16 @@
+#pragma once
+// lirf: the core library (no Bullet). The bundled Bullet worlds are in lirf/envs/bullet/.
+#include "lirf/core/concepts.hpp"
+#include "lirf/core/error.hpp"
+#include "lirf/core/history.hpp"
+#include "lirf/core/random.hpp"
+#include "lirf/core/types.hpp"
+#include "lirf/nn/adam.hpp"
+#include "lirf/nn/init.hpp"
+#include "lirf/nn/mlp.hpp"
+#include "lirf/nn/network.hpp"
+#include "lirf/rl/evaluate.hpp"
+#include "lirf/rl/loop.hpp"
+#include "lirf/rl/replay_buffer.hpp"
+#include "lirf/rl/sac.hpp"
+#include "lirf/rl/squashed_gaussian.hpp"

@@ -1,0 +1,270 @@
+#pragma once
+// Soft Actor-Critic (Haarnoja et al. 2018, with automatic entropy tuning), following SB3's
+// update order and defaults. One update:
+//   1. a~, log pi(a~|s) from the actor (reparameterised)
+//   2. alpha:  J(log a) = -log a * (log pi + H_target)         (alpha used below is pre-step)
+//   3. critic: y = r + gamma (1 - d) (min_k Q'_k(s', a') - alpha log pi(a'|s')),  a' ~ pi(s')
+//              J(Q_k) = 1/2 mean (Q_k(s, a) - y)^2
+//   4. actor:  J(pi) = mean(alpha log pi(a~|s) - min_k Q_k(s, a~))   (with the updated critics)
+//   5. Polyak: Q'_k <- (1 - tau) Q'_k + tau Q_k
+// Terminal transitions do not bootstrap; time-limit truncations do (the loop stores them as
+// non-terminal). All buffers are allocated at construction or on the first update.
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+
+#include "lirf/core/concepts.hpp"
+#include "lirf/core/error.hpp"
+#include "lirf/nn/adam.hpp"
+#include "lirf/nn/mlp.hpp"
+#include "lirf/rl/replay_buffer.hpp"
+#include "lirf/rl/squashed_gaussian.hpp"
+
+namespace lirf {
+
+struct SacConfig {
+  double actor_lr = 3e-4;
+  double critic_lr = 3e-4;
+  double alpha_lr = 3e-4;
+  int batch_size = 256;
+  double gamma = 0.99;
+  double tau = 0.005;
+  long buffer_size = 1'000'000;
+  long learning_starts = 100;  // uniform-random actions before this many steps, no updates
+  int train_freq = 1;          // env steps between update rounds
+  int gradient_steps = 1;      // updates per round
+  double init_alpha = 1.0;
+  bool auto_alpha = true;
+  double target_entropy = std::numeric_limits<double>::quiet_NaN();  // NaN: -|A|
+  double log_std_min = -20, log_std_max = 2;
+
+  // Throws lirf::Error naming the first field out of range, with its value.
+  void validate() const {
+    const char* w = "SacConfig";
+    auto lr_ok = [](double v) { return std::isfinite(v) && v > 0 && v < 1; };
+    require(lr_ok(actor_lr), w, "actor_lr must be finite and in (0, 1)", actor_lr);
+    require(lr_ok(critic_lr), w, "critic_lr must be finite and in (0, 1)", critic_lr);
+    require(lr_ok(alpha_lr), w, "alpha_lr must be finite and in (0, 1)", alpha_lr);
+    require(batch_size > 0, w, "batch_size must be positive", batch_size);
+    require(std::isfinite(gamma) && gamma >= 0 && gamma <= 1, w, "gamma must be in [0, 1]", gamma);
+    require(std::isfinite(tau) && tau > 0 && tau <= 1, w, "tau must be in (0, 1]", tau);
+    require(buffer_size > 0, w, "buffer_size must be positive", buffer_size);
+    require(learning_starts >= 0, w, "learning_starts must be >= 0", learning_starts);
+    require(train_freq > 0, w, "train_freq must be positive", train_freq);
+    require(gradient_steps >= 0, w, "gradient_steps must be >= 0", gradient_steps);
+    require(std::isfinite(init_alpha) && init_alpha > 0, w, "init_alpha must be finite and > 0", init_alpha);
+    require(std::isnan(target_entropy) || std::isfinite(target_entropy), w,
+            "target_entropy must be finite (or NaN for -|A|)", target_entropy);
+    require(std::isfinite(log_std_min) && std::isfinite(log_std_max) && log_std_min < log_std_max, w,
+            "log_std_min must be < log_std_max", log_std_min);
+  }
+};
+
+struct SacStats {
+  std::int64_t updates = 0;
+  Scalar critic_loss = 0, actor_loss = 0, alpha = 0, entropy = 0;  // of the last update
+};
+
+template <int ObsDim, int ActDim,
+          Network Actor = Mlp<ObsDim, 128, 128, 128, 2 * ActDim>,
+          Network Critic = Mlp<ObsDim + ActDim, 128, 128, 128, 1>>
+  requires(Actor::in_dim == ObsDim && Actor::out_dim == 2 * ActDim &&
+           Critic::in_dim == ObsDim + ActDim && Critic::out_dim == 1)
+class Sac {
+ public:
+  using Observation = Vec<ObsDim>;
+  using Action = Vec<ActDim>;
+  using ActorNet = Actor;
+  using CriticNet = Critic;
+  static constexpr int obs_dim = ObsDim, act_dim = ActDim;
+
+  Sac(const SacConfig& cfg, Rng& rng) : cfg_((cfg.validate(), cfg)), replay_(cfg.buffer_size) {
+    actor_.init(rng);
+    for (auto& q : q_) q.init(rng);
+    for (int k = 0; k < 2; ++k) q_target_[k].params() = q_[k].params();
+    actor_opt_ = Adam(Actor::num_params, {.lr = cfg_.actor_lr});
+    for (auto& o : q_opt_) o = Adam(Critic::num_params, {.lr = cfg_.critic_lr});
+    log_alpha_ = Vector::Constant(1, static_cast<Scalar>(std::log(cfg_.init_alpha)));
+    alpha_opt_ = Adam(1, {.lr = cfg_.alpha_lr});
+    target_entropy_ = std::isnan(cfg_.target_entropy) ? Scalar(-ActDim) : Scalar(cfg_.target_entropy);
+    dist_.log_std_min = static_cast<Scalar>(cfg_.log_std_min);
+    dist_.log_std_max = static_cast<Scalar>(cfg_.log_std_max);
+    act_dist_.log_std_min = dist_.log_std_min;
+    act_dist_.log_std_max = dist_.log_std_max;
+    act_in_.resize(ObsDim, 1);
+    actor_grad_ = Vector::Zero(Actor::num_params);
+    for (auto& g : q_grad_) g = Vector::Zero(Critic::num_params);
+    alpha_grad_ = Vector::Zero(1);
+  }
+
+  // The policy: a sample from pi(.|o), or its mode when deterministic.
+  Action act(const Observation& o, Rng& rng, bool deterministic) {
+    act_in_.col(0) = o;
+    const Matrix& head = actor_.forward(act_in_, act_cache_);
+    Action a;
+    if (deterministic) {
+      SquashedGaussian<ActDim>::mode(head, a);
+    } else {
+      act_dist_.sample(head, rng);
+      a = act_dist_.action().col(0);
+    }
+    if (!a.allFinite())
+      throw Error("Sac::act", "non-finite action after " + to_text(stats_.updates) + " updates",
+                  to_text(a.transpose()));
+    return a;
+  }
+
+  // What to do while collecting data: uniform-random before learning_starts, else a sample.
+  Action collect_action(const Observation& o, Rng& rng) {
+    if (steps_ < cfg_.learning_starts) {
+      Action a;
+      for (int i = 0; i < ActDim; ++i) a[i] = static_cast<Scalar>(rng.uniform(-1.0, 1.0));
+      return a;
+    }
+    return act(o, rng, false);
+  }
+
+  // Stores a transition. `terminal` only for absorbing states, never for time limits.
+  void observe(const Observation& o, const Action& a, Scalar r, const Observation& o2, bool terminal) {
+    if (!std::isfinite(r))
+      throw Error("Sac::observe", "non-finite reward at step " + to_text(steps_), to_text(r));
+    replay_.add(o, a, r, o2, terminal);
+    ++steps_;
+  }
+
+  // Called once per environment step: runs the configured updates when due.
+  void train_step(Rng& rng) {
+    // As SB3: updates begin once more than learning_starts transitions are stored.
+    if (steps_ <= cfg_.learning_starts || steps_ % cfg_.train_freq != 0) return;
+    for (int k = 0; k < cfg_.gradient_steps; ++k) update(rng);
+  }
+
+  // One gradient update on a batch drawn from the replay buffer.
+  void update(Rng& rng) {
+    const Eigen::Index b = cfg_.batch_size;
+    replay_.sample(b, rng, batch_);
+    const Scalar inv_b = Scalar(1) / static_cast<Scalar>(b);
+
+    // 1. a~ ~ pi(.|s), reparameterised; kept for the actor step.
+    const Matrix& head = actor_.forward(batch_.obs, actor_cache_);
+    dist_.sample(head, rng);
+
+    // 2. Temperature, with alpha taken before its own step (as SB3).
+    const Scalar alpha = std::exp(log_alpha_[0]);
+    if (cfg_.auto_alpha) {
+      alpha_grad_[0] = -(dist_.log_prob().array() + target_entropy_).mean();
+      alpha_opt_.step(log_alpha_, alpha_grad_);
+    }
+
+    // 3. Critics against the soft Bellman target.
+    const Matrix& head_next = actor_.forward(batch_.next_obs, actor_cache_next_);
+    next_dist_.log_std_min = dist_.log_std_min;
+    next_dist_.log_std_max = dist_.log_std_max;
+    next_dist_.sample(head_next, rng);
+    stack(batch_.next_obs, next_dist_.action(), critic_in_);
+    const Matrix& qt1 = q_target_[0].forward(critic_in_, q_target_cache_[0]);
+    const Matrix& qt2 = q_target_[1].forward(critic_in_, q_target_cache_[1]);
+    target_.resize(1, b);
+    target_.array() = batch_.reward.array() +
+                      static_cast<Scalar>(cfg_.gamma) * (1 - batch_.terminal.array()) *
+                          (qt1.array().min(qt2.array()) - alpha * next_dist_.log_prob().array());
+    stack(batch_.obs, batch_.action, critic_in_);
+    Scalar critic_loss = 0;
+    for (int k = 0; k < 2; ++k) {
+      const Matrix& q = q_[k].forward(critic_in_, q_cache_[k]);
+      dq_.resize(1, b);
+      dq_.array() = (q.array() - target_.array()) * inv_b;  // d/dQ of 1/2 mean (Q - y)^2
+      critic_loss += Scalar(0.5) * (q.array() - target_.array()).square().mean();
+      q_grad_[k].setZero();
+      q_[k].backward(critic_in_, q_cache_[k], dq_, &q_grad_[k], nullptr);
+      q_opt_[k].step(q_[k].params(), q_grad_[k]);
+    }
+    if (!std::isfinite(critic_loss))
+      throw Error("Sac::update", "non-finite critic loss at update " + to_text(stats_.updates + 1),
+                  to_text(critic_loss));
+
+    // 4. Actor: ascend min_k Q_k(s, a~) - alpha log pi, gradient through a~ only.
+    stack(batch_.obs, dist_.action(), critic_in_);
+    const Matrix& qp1 = q_[0].forward(critic_in_, q_cache_[0]);
+    const Matrix& qp2 = q_[1].forward(critic_in_, q_cache_[1]);
+    const Scalar actor_loss =
+        (alpha * dist_.log_prob().array() - qp1.array().min(qp2.array())).mean();
+    if (!std::isfinite(actor_loss))
+      throw Error("Sac::update", "non-finite actor loss at update " + to_text(stats_.updates + 1),
+                  to_text(actor_loss));
+    // The min routes each sample's gradient to one critic.
+    dq_.resize(1, b);
+    dq_.array() = -(qp1.array() <= qp2.array()).template cast<Scalar>() * inv_b;
+    q_[0].backward(critic_in_, q_cache_[0], dq_, nullptr, &d_critic_in_[0]);
+    dq_.array() = -(qp1.array() > qp2.array()).template cast<Scalar>() * inv_b;
+    q_[1].backward(critic_in_, q_cache_[1], dq_, nullptr, &d_critic_in_[1]);
+    d_action_.resize(ActDim, b);
+    d_action_ = d_critic_in_[0].bottomRows(ActDim) + d_critic_in_[1].bottomRows(ActDim);
+    d_log_prob_.resize(1, b);
+    d_log_prob_.setConstant(alpha * inv_b);
+    dist_.backward(d_action_, d_log_prob_, d_head_);
+    actor_grad_.setZero();
+    actor_.backward(batch_.obs, actor_cache_, d_head_, &actor_grad_, nullptr);
+    actor_opt_.step(actor_.params(), actor_grad_);
+
+    // 5. Targets trail the critics.
+    for (int k = 0; k < 2; ++k)
+      polyak_update(q_target_[k].params(), q_[k].params(), static_cast<Scalar>(cfg_.tau));
+
+    ++stats_.updates;
+    stats_.critic_loss = critic_loss;
+    stats_.actor_loss = actor_loss;
+    stats_.alpha = alpha;
+    stats_.entropy = -dist_.log_prob().mean();
+  }
+
+  const SacConfig& config() const { return cfg_; }
+  const SacStats& stats() const { return stats_; }
+  long steps() const { return steps_; }
+  Scalar alpha() const { return std::exp(log_alpha_[0]); }
+  const Actor& actor() const { return actor_; }
+  Actor& actor() { return actor_; }
+  const Critic& critic(int k) const { return q_[k]; }
+  const Critic& target_critic(int k) const { return q_target_[k]; }
+  const ReplayBuffer<ObsDim, ActDim>& replay() const { return replay_; }
+  ReplayBuffer<ObsDim, ActDim>& replay() { return replay_; }
+
+  // Every learned number, for checkpoints and determinism checks.
+  template <class Visitor> void visit_state(Visitor&& v) {
+    v("actor", actor_.params());
+    v("q0", q_[0].params()); v("q1", q_[1].params());
+    v("q0_target", q_target_[0].params()); v("q1_target", q_target_[1].params());
+    v("log_alpha", log_alpha_);
+  }
+  template <class Visitor> void visit_optimisers(Visitor&& v) {
+    v("actor", actor_opt_); v("q0", q_opt_[0]); v("q1", q_opt_[1]); v("log_alpha", alpha_opt_);
+  }
+
+ private:
+  static void stack(const Matrix& top, const Matrix& bottom, Matrix& out) {
+    out.resize(ObsDim + ActDim, top.cols());
+    out.topRows(ObsDim) = top;
+    out.bottomRows(ActDim) = bottom;
+  }
+
+  SacConfig cfg_;
+  Actor actor_;
+  Critic q_[2], q_target_[2];
+  Adam actor_opt_, q_opt_[2], alpha_opt_;
+  Vector log_alpha_;
+  Scalar target_entropy_ = 0;
+  ReplayBuffer<ObsDim, ActDim> replay_;
+  long steps_ = 0;
+  SacStats stats_;
+
+  // Scratch, reused across updates.
+  TransitionBatch<ObsDim, ActDim> batch_;
+  typename Actor::Cache actor_cache_, actor_cache_next_, act_cache_;
+  typename Critic::Cache q_cache_[2], q_target_cache_[2];
+  SquashedGaussian<ActDim> dist_, next_dist_, act_dist_;
+  Matrix act_in_, critic_in_, target_, dq_, d_critic_in_[2], d_action_, d_log_prob_, d_head_;
+  Vector actor_grad_, q_grad_[2], alpha_grad_;
+};
+
+}  // namespace lirf

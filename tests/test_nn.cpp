@@ -1,0 +1,105 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "lirf/nn/adam.hpp"
+#include "lirf/nn/mlp.hpp"
+
+namespace {
+
+using Net = lirf::Mlp<3, 8, 8, 2>;
+
+// L = sum(C .* f(x)), evaluated in double.
+double loss(const Net& net, const lirf::Matrix& x, const lirf::Matrix& c) {
+  Net::Cache cache;
+  return (net.forward(x, cache).cast<double>().array() * c.cast<double>().array()).sum();
+}
+
+}  // namespace
+
+static_assert(lirf::Network<Net>);
+static_assert(Net::num_params == 8 * 3 + 8 + 8 * 8 + 8 + 2 * 8 + 2);
+
+TEST_CASE("Mlp initialisation is uniform within 1 over sqrt fan_in and seeded") {
+  lirf::Rng r1(5), r2(5);
+  Net a(r1), b(r2);
+  CHECK(a.params() == b.params());
+  CHECK((a.weight<0>().array().abs() <= 1 / std::sqrt(3.f)).all());
+  CHECK((a.weight<1>().array().abs() <= 1 / std::sqrt(8.f)).all());
+  CHECK(a.params().cwiseAbs().maxCoeff() > 0.2f);
+}
+
+TEST_CASE("Mlp forward is ReLU hidden layers and a linear output") {
+  lirf::Rng rng(1);
+  Net net(rng);
+  lirf::Matrix x = lirf::Matrix::Random(3, 4);
+  Net::Cache cache;
+  const lirf::Matrix y = net.forward(x, cache);
+  const Eigen::MatrixXf h1 = ((net.weight<0>() * x).colwise() + net.bias<0>()).cwiseMax(0.f);
+  const Eigen::MatrixXf h2 = ((net.weight<1>() * h1).colwise() + net.bias<1>()).cwiseMax(0.f);
+  const Eigen::MatrixXf ref = (net.weight<2>() * h2).colwise() + net.bias<2>();
+  CHECK((y - ref).cwiseAbs().maxCoeff() < 1e-6f);
+  CHECK_THROWS_AS(net.forward(lirf::Matrix::Zero(4, 2), cache), lirf::Error);
+}
+
+TEST_CASE("Mlp backward matches central finite differences for parameters and inputs") {
+  lirf::Rng rng(11);
+  Net net(rng);
+  lirf::Matrix x = lirf::Matrix::Random(3, 5);
+  lirf::Matrix c = lirf::Matrix::Random(2, 5);
+  Net::Cache cache;
+  net.forward(x, cache);
+  lirf::Vector grad = lirf::Vector::Zero(Net::num_params);
+  lirf::Matrix dx;
+  net.backward(x, cache, c, &grad, &dx);
+  const float h = 1e-3f;
+  int checked = 0;
+  for (Eigen::Index i = 0; i < Net::num_params; ++i) {
+    Net p = net, m = net;
+    p.params()[i] += h;
+    m.params()[i] -= h;
+    const double fd = (loss(p, x, c) - loss(m, x, c)) / (2.0 * h);
+    CHECK_MESSAGE(std::abs(fd - grad[i]) <= 2e-3 + 1e-2 * std::abs(fd), "param " << i);
+    ++checked;
+  }
+  CHECK(checked == Net::num_params);
+  for (Eigen::Index j = 0; j < x.cols(); ++j)
+    for (Eigen::Index i = 0; i < x.rows(); ++i) {
+      lirf::Matrix xp = x, xm = x;
+      xp(i, j) += h;
+      xm(i, j) -= h;
+      const double fd = (loss(net, xp, c) - loss(net, xm, c)) / (2.0 * h);
+      CHECK(std::abs(fd - dx(i, j)) <= 2e-3 + 1e-2 * std::abs(fd));
+    }
+  // Gradients accumulate: a second backward doubles them.
+  lirf::Vector twice = grad;
+  net.backward(x, cache, c, &twice, nullptr);
+  CHECK((twice - 2 * grad).cwiseAbs().maxCoeff() < 1e-5f);
+}
+
+TEST_CASE("Adam minimises a quadratic and applies bias correction on the first step") {
+  const lirf::Vector target = (lirf::Vector(4) << 1, -2, 3, 0.5f).finished();
+  lirf::Vector p = lirf::Vector::Zero(4);
+  lirf::Adam opt(4, {.lr = 0.05});
+  // First step: m/(1-b1) = g and sqrt(v/(1-b2)) = |g|, so every coordinate moves by lr.
+  lirf::Vector g = 2 * (p - target);
+  opt.step(p, g);
+  CHECK(p[0] == doctest::Approx(0.05).epsilon(1e-4));
+  CHECK(p[1] == doctest::Approx(-0.05).epsilon(1e-4));
+  for (int it = 0; it < 2000; ++it) {
+    g = 2 * (p - target);
+    opt.step(p, g);
+  }
+  CHECK((p - target).cwiseAbs().maxCoeff() < 1e-2f);
+  CHECK(opt.steps() == 2001);
+  CHECK_THROWS_AS(lirf::Adam(4, {.lr = -1}), lirf::Error);
+  CHECK_THROWS_AS(lirf::Adam(4, {.beta1 = 1.0}), lirf::Error);
+}
+
+TEST_CASE("polyak_update moves the target by tau toward the online parameters") {
+  lirf::Vector t = lirf::Vector::Zero(3), o = lirf::Vector::Ones(3);
+  lirf::polyak_update(t, o, 0.25f);
+  CHECK(t[0] == doctest::Approx(0.25));
+  lirf::polyak_update(t, o, 1.0f);
+  CHECK(t == o);
+}

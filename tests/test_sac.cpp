@@ -1,0 +1,215 @@
+#include <doctest/doctest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+
+#include "lirf/envs/pendulum.hpp"
+#include "lirf/rl/evaluate.hpp"
+#include "lirf/rl/loop.hpp"
+#include "lirf/rl/sac.hpp"
+
+// Counts heap allocations so a test can prove the update does not allocate.
+namespace { std::atomic<long> g_allocations{0}; }
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+
+using G = lirf::SquashedGaussian<2>;
+
+// log pi(a) written out directly in double: log N(u; mu, sigma) - sum log(1 - tanh(u)^2).
+double reference_log_prob(const lirf::Matrix& head, const lirf::Matrix& eps, int j) {
+  double lp = 0;
+  for (int i = 0; i < 2; ++i) {
+    const double mu = head(i, j), log_std = std::clamp<double>(head(2 + i, j), -20, 2);
+    const double u = mu + std::exp(log_std) * eps(i, j);
+    const double z = (u - mu) / std::exp(log_std);
+    lp += -0.5 * z * z - log_std - 0.5 * std::log(2 * M_PI) - std::log(1 - std::tanh(u) * std::tanh(u));
+  }
+  return lp;
+}
+
+// The benchmark's small setup (RLtools' Pendulum): 2 x 64 networks, batch 100, lr 1e-3.
+using SmallSac = lirf::Sac<3, 1, lirf::Mlp<3, 64, 64, 2>, lirf::Mlp<4, 64, 64, 1>>;
+lirf::SacConfig small_config() {
+  lirf::SacConfig c;
+  c.actor_lr = c.critic_lr = c.alpha_lr = 1e-3;
+  c.batch_size = 100;
+  c.buffer_size = 10000;
+  c.learning_starts = 100;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("squashed Gaussian log-prob matches the change-of-variables formula") {
+  lirf::Rng rng(2);
+  lirf::Matrix head(4, 6);
+  head << 0.1f, -0.5f, 1.5f, 0.0f, -2.0f, 0.7f,
+          0.3f, 0.2f, -1.0f, 2.5f, 0.4f, -0.1f,
+          -0.5f, 0.0f, -1.0f, 0.5f, 2.2f, -25.0f,  // the last two columns exercise the clamp
+          0.2f, -2.0f, 0.1f, -0.3f, 1.0f, -1.0f;
+  lirf::Matrix eps(2, 6);
+  for (int j = 0; j < 6; ++j) for (int i = 0; i < 2; ++i) eps(i, j) = float(rng.normal());
+  eps(0, 4) = 0.6f;  // keep u moderate where sigma is large, so the double reference is exact
+  G g;
+  g.sample_with(head, eps);
+  for (int j = 0; j < 6; ++j) {
+    CHECK(std::abs(g.action()(0, j)) <= 1.0f);
+    CHECK(g.log_prob()(0, j) == doctest::Approx(reference_log_prob(head, eps, j)).epsilon(1e-4));
+  }
+  // Saturated actions keep a finite log-prob (the stable form of the correction).
+  lirf::Matrix far = head;
+  far(0, 0) = 40.0f;
+  g.sample_with(far, eps);
+  CHECK(std::isfinite(g.log_prob()(0, 0)));
+  g.sample(head, rng);
+  CHECK(g.log_prob().allFinite());
+}
+
+TEST_CASE("squashed Gaussian backward matches finite differences") {
+  lirf::Rng rng(9);
+  lirf::Matrix head = lirf::Matrix::Random(4, 5);
+  head.bottomRows(2) *= 0.5f;
+  lirf::Matrix eps(2, 5);
+  for (int j = 0; j < 5; ++j) for (int i = 0; i < 2; ++i) eps(i, j) = float(rng.normal());
+  const lirf::Matrix ca = lirf::Matrix::Random(2, 5), cl = lirf::Matrix::Random(1, 5);
+  auto loss = [&](const lirf::Matrix& hd) {
+    G g;
+    g.sample_with(hd, eps);
+    return (g.action().cast<double>().array() * ca.cast<double>().array()).sum() +
+           (g.log_prob().cast<double>().array() * cl.cast<double>().array()).sum();
+  };
+  G g;
+  g.sample_with(head, eps);
+  lirf::Matrix d_head;
+  g.backward(ca, cl, d_head);
+  const float h = 1e-3f;
+  for (int j = 0; j < 5; ++j)
+    for (int i = 0; i < 4; ++i) {
+      lirf::Matrix p = head, m = head;
+      p(i, j) += h;
+      m(i, j) -= h;
+      const double fd = (loss(p) - loss(m)) / (2.0 * h);
+      CHECK_MESSAGE(std::abs(fd - d_head(i, j)) <= 3e-3 + 1e-2 * std::abs(fd), "entry " << i << "," << j);
+    }
+}
+
+TEST_CASE("SacConfig rejects out-of-range and non-finite values naming the field") {
+  auto rejects = [](auto mutate, const char* field) {
+    lirf::SacConfig c;
+    mutate(c);
+    try {
+      c.validate();
+      FAIL("accepted a bad " << field);
+    } catch (const lirf::Error& e) {
+      CHECK_MESSAGE(std::string(e.what()).find(field) != std::string::npos, e.what());
+    }
+  };
+  rejects([](auto& c) { c.actor_lr = std::nan(""); }, "actor_lr");
+  rejects([](auto& c) { c.critic_lr = -1; }, "critic_lr");
+  rejects([](auto& c) { c.batch_size = 0; }, "batch_size");
+  rejects([](auto& c) { c.gamma = 1.5; }, "gamma");
+  rejects([](auto& c) { c.tau = 0; }, "tau");
+  rejects([](auto& c) { c.buffer_size = -5; }, "buffer_size");
+  rejects([](auto& c) { c.init_alpha = INFINITY; }, "init_alpha");
+  rejects([](auto& c) { c.train_freq = 0; }, "train_freq");
+  lirf::SacConfig ok;
+  CHECK_NOTHROW(ok.validate());
+  CHECK(ok.actor_lr == 3e-4);
+  CHECK(ok.batch_size == 256);
+  CHECK(ok.gamma == 0.99);
+  CHECK(ok.tau == 0.005);
+  CHECK(ok.buffer_size == 1'000'000);
+  lirf::Rng rng(1);
+  lirf::SacConfig bad;
+  bad.batch_size = -1;
+  CHECK_THROWS_AS((SmallSac(bad, rng)), lirf::Error);
+}
+
+TEST_CASE("Sac reports a non-finite reward with the step number") {
+  lirf::Rng rng(1);
+  SmallSac sac(small_config(), rng);
+  CHECK_THROWS_WITH_AS(sac.observe({1, 0, 0}, lirf::Vec<1>(0), NAN, {1, 0, 0}, false),
+                       doctest::Contains("step 0"), lirf::Error);
+}
+
+TEST_CASE("Sac update does not allocate once its buffers exist") {
+  lirf::Rng rng(4);
+  lirf::SacConfig cfg;  // paper scale: 3 x 128, batch 256
+  cfg.buffer_size = 2000;
+  lirf::Sac<8, 2> sac(cfg, rng);
+  for (int i = 0; i < 600; ++i) {
+    lirf::Vec<8> o = lirf::Vec<8>::Random();
+    sac.observe(o, lirf::Vec<2>::Random(), 0.5f, o, i % 50 == 0);
+  }
+  sac.update(rng);  // sizes every buffer
+  const long before = g_allocations.load();
+  for (int i = 0; i < 5; ++i) sac.update(rng);
+  const long during = g_allocations.load() - before;
+  CHECK(during == 0);
+  CHECK(sac.stats().updates == 6);
+}
+
+TEST_CASE("Sac terminal transitions do not bootstrap") {
+  // One state, reward 1, gamma 0.5: a terminal transition's fixed point is Q = 1, a
+  // non-terminal one's is Q = 1 / (1 - gamma) - alpha-terms; with alpha fixed tiny, Q = 2.
+  for (bool terminal : {true, false}) {
+    lirf::Rng rng(3);
+    lirf::SacConfig c = small_config();
+    c.gamma = 0.5;
+    c.auto_alpha = false;
+    c.init_alpha = 1e-6;
+    c.tau = 0.05;
+    c.critic_lr = 3e-3;
+    SmallSac sac(c, rng);
+    const lirf::Vec<3> o(1, 0, 0);
+    for (int i = 0; i < 200; ++i) sac.observe(o, lirf::Vec<1>(float(rng.uniform(-1, 1))), 1.0f, o, terminal);
+    for (int i = 0; i < 1500; ++i) sac.update(rng);
+    lirf::Matrix x(4, 1);
+    x << 1, 0, 0, 0.3f;
+    typename SmallSac::CriticNet::Cache cache;
+    const float q = sac.critic(0).forward(x, cache)(0, 0);
+    CHECK(q == doctest::Approx(terminal ? 1.0 : 2.0).epsilon(0.05));
+  }
+}
+
+TEST_CASE("SAC learns Pendulum to a mean return above -400 from a fixed seed") {
+  lirf::Rng rng(1);
+  lirf::Pendulum env;
+  SmallSac sac(small_config(), rng);
+  lirf::EnvReward reward;
+  lirf::train(env, sac, reward, 10000, rng);
+  lirf::Rng eval_rng(1000);
+  const auto ev = lirf::evaluate(env, sac, 10, eval_rng);
+  MESSAGE("Pendulum mean return after 10000 steps: " << ev.mean_return);
+  CHECK(ev.mean_return >= -400);
+}
+
+TEST_CASE("two SAC runs with the same seed give bit-identical parameters") {
+  auto run = [] {
+    lirf::Rng rng(77);
+    lirf::Pendulum env;
+    SmallSac sac(small_config(), rng);
+    lirf::EnvReward reward;
+    lirf::train(env, sac, reward, 600, rng);
+    return sac;
+  };
+  auto a = run(), b = run();
+  CHECK(a.stats().updates == 500);
+  CHECK(a.actor().params() == b.actor().params());
+  CHECK(a.critic(0).params() == b.critic(0).params());
+  CHECK(a.target_critic(1).params() == b.target_critic(1).params());
+  CHECK(a.alpha() == b.alpha());
+  lirf::Rng other(78);
+  lirf::Pendulum env;
+  SmallSac c(small_config(), other);
+  CHECK(c.actor().params() != a.actor().params());
+}
