@@ -47,25 +47,35 @@ class Mlp {
   const Vector& params() const { return params_; }
   Vector& params() { return params_; }
 
-  template <int l> auto weight() const {
-    return Eigen::Map<const Mat<dims[l + 1], dims[l]>>(params_.data() + weight_offset(l));
+  template <int l> auto weight() const { return weight_at<l>(params_.data()); }
+  template <int l> auto bias() const { return bias_at<l>(params_.data()); }
+  template <int l> static auto weight_at(const Scalar* p) {
+    return Eigen::Map<const Mat<dims[l + 1], dims[l]>>(p + weight_offset(l));
   }
-  template <int l> auto bias() const {
-    return Eigen::Map<const Vec<dims[l + 1]>>(params_.data() + bias_offset(l));
+  template <int l> static auto bias_at(const Scalar* p) {
+    return Eigen::Map<const Vec<dims[l + 1]>>(p + bias_offset(l));
   }
 
-  const Matrix& forward(const Matrix& x, Cache& c) const {
-    if (x.rows() != In) throw Error("Mlp::forward", "input rows differ from in_dim " + to_text(In), to_text(x.rows()));
-    forward_layer<0>(x, c);
-    return c.out[num_layers - 1];
-  }
+  const Matrix& forward(const Matrix& x, Cache& c) const { return forward_with(params_.data(), x, c); }
 
   void backward(const Matrix& x, Cache& c, const Matrix& dy, Vector* grad, Matrix* dx) const {
-    if (dy.rows() != out_dim || dy.cols() != x.cols() || c.out[num_layers - 1].cols() != x.cols())
-      throw Error("Mlp::backward", "dy must be out_dim x batch of the last forward", to_text(dy.rows()) + "x" + to_text(dy.cols()));
     if (grad != nullptr && grad->size() != num_params)
       throw Error("Mlp::backward", "gradient vector size differs from num_params " + to_text(num_params), to_text(grad->size()));
-    backward_layer<num_layers - 1>(x, c, dy, grad, dx);
+    backward_with(params_.data(), x, c, dy, grad != nullptr ? grad->data() : nullptr, dx);
+  }
+
+  // The same on parameters held elsewhere (composite networks such as DeepSets keep several
+  // Mlps in one flat vector). `grad`, if not null, points at num_params accumulators.
+  static const Matrix& forward_with(const Scalar* params, const Matrix& x, Cache& c) {
+    if (x.rows() != In) throw Error("Mlp::forward", "input rows differ from in_dim " + to_text(In), to_text(x.rows()));
+    forward_layer<0>(params, x, c);
+    return c.out[num_layers - 1];
+  }
+  static void backward_with(const Scalar* params, const Matrix& x, Cache& c, const Matrix& dy,
+                            Scalar* grad, Matrix* dx) {
+    if (dy.rows() != out_dim || dy.cols() != x.cols() || c.out[num_layers - 1].cols() != x.cols())
+      throw Error("Mlp::backward", "dy must be out_dim x batch of the last forward", to_text(dy.rows()) + "x" + to_text(dy.cols()));
+    backward_layer<num_layers - 1>(params, x, c, dy, grad, dx);
   }
 
  private:
@@ -75,39 +85,54 @@ class Mlp {
     if constexpr (l + 1 < num_layers) init_layers<l + 1>(rng);
   }
 
-  template <int l> void forward_layer(const Matrix& x, Cache& c) const {
+  template <int l> static void forward_layer(const Scalar* p, const Matrix& x, Cache& c) {
     const Matrix& a = input_of<l>(x, c);
     Matrix& z = c.out[l];
     z.resize(dims[l + 1], x.cols());
-    z.noalias() = weight<l>() * a;
-    z.colwise() += bias<l>();
+    // A thin input (e.g. a 3-D observation) gains nothing from GEMM blocking and packing.
+    if constexpr (dims[l] <= 8) z.noalias() = weight_at<l>(p).lazyProduct(a);
+    else z.noalias() = weight_at<l>(p) * a;
+    z.colwise() += bias_at<l>(p);
     if constexpr (l + 1 < num_layers) {
       z = z.cwiseMax(Scalar(0));
-      forward_layer<l + 1>(x, c);
+      forward_layer<l + 1>(p, x, c);
     }
   }
 
   // g = dL/dz_l, the gradient at the pre-activation of layer l.
   template <int l>
-  void backward_layer(const Matrix& x, Cache& c, const Matrix& g, Vector* grad, Matrix* dx) const {
+  static void backward_layer(const Scalar* p, const Matrix& x, Cache& c, const Matrix& g, Scalar* grad, Matrix* dx) {
     const Matrix& a = input_of<l>(x, c);
     if (grad != nullptr) {
-      Eigen::Map<Mat<dims[l + 1], dims[l]>>(grad->data() + weight_offset(l)).noalias() += g * a.transpose();
-      Eigen::Map<Vec<dims[l + 1]>>(grad->data() + bias_offset(l)) += g.rowwise().sum();
+      Eigen::Map<Mat<dims[l + 1], dims[l]>> dw(grad + weight_offset(l));
+      // A narrow layer (e.g. the critic's 1-unit output) is a matrix-vector product when
+      // written transposed; Eigen's GEMM path is slow for it.
+      if constexpr (dims[l + 1] <= 4) dw.transpose().noalias() += a * g.transpose();
+      else dw.noalias() += g * a.transpose();
+      Eigen::Map<Vec<dims[l + 1]>>(grad + bias_offset(l)) += g.rowwise().sum();
     }
     if constexpr (l > 0) {
       Matrix& d = c.delta[l - 1];
       d.resize(dims[l], x.cols());
-      d.noalias() = weight<l>().transpose() * g;
-      d.array() *= (a.array() > Scalar(0)).template cast<Scalar>();  // ReLU'
-      backward_layer<l - 1>(x, c, d, grad, dx);
+      d.noalias() = weight_at<l>(p).transpose() * g;
+      relu_gate(a, d);
+      backward_layer<l - 1>(p, x, c, d, grad, dx);
     } else if (dx != nullptr) {
       dx->resize(In, x.cols());
-      dx->noalias() = weight<0>().transpose() * g;
+      dx->noalias() = weight_at<0>(p).transpose() * g;
     }
   }
 
-  template <int l> const Matrix& input_of(const Matrix& x, const Cache& c) const {
+  // d *= (a > 0), the ReLU derivative. A plain loop: Eigen 3.4 does not vectorise a cast
+  // comparison, GCC does vectorise this.
+  static void relu_gate(const Matrix& a, Matrix& d) {
+    const Scalar* __restrict ap = a.data();
+    Scalar* __restrict dp = d.data();
+    const Eigen::Index n = d.size();
+    for (Eigen::Index i = 0; i < n; ++i) dp[i] = ap[i] > Scalar(0) ? dp[i] : Scalar(0);
+  }
+
+  template <int l> static const Matrix& input_of(const Matrix& x, const Cache& c) {
     if constexpr (l == 0) return x;
     else return c.out[l - 1];
   }

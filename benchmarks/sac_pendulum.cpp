@@ -1,0 +1,43 @@
+// sac_pendulum: the public RLtools SAC Pendulum benchmark setup. 10,000 environment steps,
+// 100 uniform-random warm-up steps, replay 10,000, batch 100, actor and critics 2 x 64 ReLU,
+// one critic + actor + alpha update per step, gamma 0.99, tau 0.005, Adam lr 1e-3.
+// Prints the training time (no evaluation inside), the final mean deterministic return over
+// 10 episodes and the peak resident memory.
+//   sac_pendulum [--seed N] [--steps N]
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "lirf/envs/pendulum.hpp"
+#include "lirf/lirf.hpp"
+
+int main(int argc, char** argv) {
+  long seed = 1, steps = 10000;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--seed")) seed = std::atol(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--steps")) steps = std::atol(argv[i + 1]);
+  }
+  using Agent = lirf::Sac<3, 1, lirf::Mlp<3, 64, 64, 2>, lirf::Mlp<4, 64, 64, 1>>;
+  lirf::SacConfig cfg;
+  cfg.actor_lr = cfg.critic_lr = cfg.alpha_lr = 1e-3;
+  cfg.batch_size = 100;
+  cfg.buffer_size = 10000;
+  cfg.learning_starts = 100;
+  lirf::Rng rng(static_cast<std::uint64_t>(seed));
+  lirf::Pendulum env;
+  Agent agent(cfg, rng);
+  lirf::EnvReward reward;
+  const auto t0 = std::chrono::steady_clock::now();
+  lirf::train(env, agent, reward, steps, rng);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  lirf::Rng eval_rng(static_cast<std::uint64_t>(seed) + 1000);
+  const auto ev = lirf::evaluate(env, agent, 10, eval_rng);
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  std::printf("updates=%lld steps=%ld\n", static_cast<long long>(agent.stats().updates), steps);
+  std::printf("sac_pendulum seconds=%.3f final_return=%.1f peak_rss_mb=%.1f seed=%ld\n", seconds,
+              ev.mean_return, ru.ru_maxrss / 1024.0, seed);
+}

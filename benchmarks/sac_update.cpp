@@ -1,0 +1,28 @@
+// sac_update: SAC gradient steps only, at the paper's scale (actor and twin critics 3 x 128
+// ReLU, batch 256) for a 32-D observation and an 8-D action.
+//   sac_update [--updates N]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "lirf/rl/sac.hpp"
+
+int main(int argc, char** argv) {
+  long updates = 2000;
+  for (int i = 1; i + 1 < argc; i += 2)
+    if (!std::strcmp(argv[i], "--updates")) updates = std::atol(argv[i + 1]);
+  lirf::Rng rng(1);
+  lirf::SacConfig cfg;
+  cfg.buffer_size = 100000;
+  lirf::Sac<32, 8> sac(cfg, rng);
+  for (int i = 0; i < 20000; ++i) {
+    const lirf::Vec<32> o = lirf::Vec<32>::Random(), o2 = lirf::Vec<32>::Random();
+    sac.observe(o, lirf::Vec<8>::Random(), static_cast<float>(rng.normal()), o2, i % 100 == 99);
+  }
+  for (int i = 0; i < 20; ++i) sac.update(rng);  // warm caches and buffers
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long i = 0; i < updates; ++i) sac.update(rng);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("sac_update updates=%ld seconds=%.3f updates_per_s=%.1f\n", updates, s, updates / s);
+}
