@@ -2,7 +2,10 @@
 
 #include <cmath>
 
+#include <algorithm>
+
 #include "lirf/nn/adam.hpp"
+#include "lirf/nn/deep_sets.hpp"
 #include "lirf/nn/mlp.hpp"
 
 namespace {
@@ -102,4 +105,70 @@ TEST_CASE("polyak_update moves the target by tau toward the online parameters") 
   CHECK(t[0] == doctest::Approx(0.25));
   lirf::polyak_update(t, o, 1.0f);
   CHECK(t == o);
+}
+
+
+
+namespace {
+// 3 blocks of (x, y, z, weight) plus a 2-D extra input, as a blocks critic would see.
+using Sets = lirf::DeepSets<4, 3, 2, lirf::Mlp<4, 16, 16>, lirf::Mlp<18, 16, 1>>;
+double sets_loss(const Sets& net, const lirf::Matrix& x, const lirf::Matrix& c) {
+  Sets::Cache cache;
+  return (net.forward(x, cache).cast<double>().array() * c.cast<double>().array()).sum();
+}
+}  // namespace
+
+static_assert(lirf::Network<Sets>);
+static_assert(Sets::in_dim == 14);
+
+TEST_CASE("DeepSets output is unchanged under every permutation of the elements") {
+  lirf::Rng rng(21);
+  Sets net(rng);
+  lirf::Matrix x = lirf::Matrix::Random(14, 1);
+  Sets::Cache cache;
+  const float y0 = net.forward(x, cache)(0, 0);
+  int perm[3] = {0, 1, 2};
+  int seen = 0;
+  do {
+    lirf::Matrix xp = x;
+    for (int k = 0; k < 3; ++k) xp.block(4 * k, 0, 4, 1) = x.block(4 * perm[k], 0, 4, 1);
+    CHECK(net.forward(xp, cache)(0, 0) == doctest::Approx(y0).epsilon(1e-6));
+    ++seen;
+  } while (std::next_permutation(perm, perm + 3));
+  CHECK(seen == 6);
+  // ...but it does depend on the elements and on the extra input.
+  lirf::Matrix x2 = x;
+  x2(0, 0) += 1.0f;
+  CHECK(net.forward(x2, cache)(0, 0) != doctest::Approx(y0).epsilon(1e-6));
+  x2 = x;
+  x2(13, 0) += 1.0f;
+  CHECK(net.forward(x2, cache)(0, 0) != doctest::Approx(y0).epsilon(1e-6));
+}
+
+TEST_CASE("DeepSets backward matches central finite differences") {
+  lirf::Rng rng(22);
+  Sets net(rng);
+  lirf::Matrix x = lirf::Matrix::Random(14, 4);
+  lirf::Matrix c = lirf::Matrix::Random(1, 4);
+  Sets::Cache cache;
+  net.forward(x, cache);
+  lirf::Vector grad = lirf::Vector::Zero(Sets::num_params);
+  lirf::Matrix dx;
+  net.backward(x, cache, c, &grad, &dx);
+  const float h = 1e-3f;
+  for (Eigen::Index i = 0; i < Sets::num_params; i += 3) {
+    Sets p = net, m = net;
+    p.params()[i] += h;
+    m.params()[i] -= h;
+    const double fd = (sets_loss(p, x, c) - sets_loss(m, x, c)) / (2.0 * h);
+    CHECK_MESSAGE(std::abs(fd - grad[i]) <= 2e-3 + 1e-2 * std::abs(fd), "param " << i);
+  }
+  for (Eigen::Index j = 0; j < x.cols(); ++j)
+    for (Eigen::Index i = 0; i < x.rows(); ++i) {
+      lirf::Matrix xp = x, xm = x;
+      xp(i, j) += h;
+      xm(i, j) -= h;
+      const double fd = (sets_loss(net, xp, c) - sets_loss(net, xm, c)) / (2.0 * h);
+      CHECK(std::abs(fd - dx(i, j)) <= 2e-3 + 1e-2 * std::abs(fd));
+    }
 }

@@ -6,6 +6,7 @@
 #include "lirf/core/random.hpp"
 #include "lirf/core/types.hpp"
 #include "lirf/nn/adam.hpp"
+#include "lirf/nn/deep_sets.hpp"
 #include "lirf/nn/init.hpp"
 #include "lirf/nn/mlp.hpp"
 #include "lirf/nn/network.hpp"
