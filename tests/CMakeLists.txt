@@ -31,3 +31,14 @@ lirf_test(test_sac test_sac.cpp)
 if(TARGET lirf::envs AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/envs/CMakeLists.txt)
   add_subdirectory(envs)
 endif()
+
+# The CMake package: install into a scratch prefix and build a downstream project against it,
+# and consume the source tree through add_subdirectory and FetchContent.
+if(TARGET lirf::envs)
+  foreach(mode find_package subdirectory fetchcontent)
+    add_test(NAME package_${mode}
+      COMMAND ${CMAKE_COMMAND} -DMODE=${mode} -DSRC=${PROJECT_SOURCE_DIR} -DBIN=${PROJECT_BINARY_DIR}
+              -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package_${mode} -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run.cmake)
+    set_tests_properties(package_${mode} PROPERTIES LABELS package)
+  endforeach()
+endif()
