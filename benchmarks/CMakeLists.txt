@@ -8,3 +8,7 @@ endfunction()
 
 lirf_benchmark(sac_pendulum sac_pendulum.cpp)
 lirf_benchmark(sac_update sac_update.cpp)
+
+if(TARGET lirf::envs)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/worlds.cmake)
+endif()

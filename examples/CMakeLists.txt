@@ -5,3 +5,8 @@ function(lirf_example name)
 endfunction()
 
 lirf_example(pendulum_sac pendulum_sac.cpp)
+lirf_example(custom_env custom_env.cpp)
+
+if(TARGET lirf::envs)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/worlds.cmake)
+endif()

@@ -1,0 +1,1 @@
+lirf_benchmark(env_step env_step.cpp LIBS lirf::envs)
