@@ -69,6 +69,27 @@ class WeightedBlocks {
     std::array<bool, num_blocks> revealed{};    // has the block been picked (weight known)?
     std::array<int, num_blocks> order{0, 1, 2};  // observation slot k shows blocks[order[k]]
     bool operator==(const State&) const = default;
+
+    // Flat form for checkpoints (lirf's StateCodec picks these up).
+    static constexpr Eigen::Index flat_size = num_blocks * (bullet::body_state_size + 2) + 1;
+    Eigen::VectorXd to_vector() const {
+      bullet::FlatWriter w;
+      w.put(blocks[0]); w.put(blocks[1]); w.put(blocks[2]);
+      w.put(heavy); w.put(revealed); w.put(order);
+      return w.finish();
+    }
+    static State from_vector(const Eigen::VectorXd& v) {
+      bullet::FlatReader r(v, "WeightedBlocks::State::from_vector", flat_size);
+      State s;
+      r.get(s.blocks[0]); r.get(s.blocks[1]); r.get(s.blocks[2]);
+      r.get(s.heavy); r.get(s.revealed); r.get(s.order);
+      std::array<int, num_blocks> sorted = s.order;
+      std::sort(sorted.begin(), sorted.end());
+      if (s.heavy < 0 || s.heavy >= num_blocks || sorted != std::array<int, num_blocks>{0, 1, 2})
+        throw Error("WeightedBlocks::State::from_vector", "heavy must name a block and order be a permutation",
+                    to_text(s.heavy));
+      return s;
+    }
   };
 
   // ---- the IRF's view: the same world, poked ----------------------------------------------

@@ -99,6 +99,25 @@ struct DoorState {
   bool locked = false;
   btScalar grip = 0;
   friend bool operator==(const DoorState&, const DoorState&) = default;
+
+  // Flat form for checkpoints (lirf's StateCodec picks these up).
+  static constexpr Eigen::Index flat_size = 3 + 3 * bullet::body_state_size + 1 + 3 + 1 + 1;
+  Eigen::VectorXd to_vector() const {
+    bullet::FlatWriter w;
+    w.put(frame); w.put(leaf); w.put(knob); w.put(hand);
+    w.put(static_cast<int>(grasp)); w.put(grasp_pivot); w.put(locked ? 1 : 0); w.put(grip);
+    return w.finish();
+  }
+  static DoorState from_vector(const Eigen::VectorXd& v) {
+    bullet::FlatReader r(v, "DoorState::from_vector", flat_size);
+    DoorState s;
+    r.get(s.frame); r.get(s.leaf); r.get(s.knob); r.get(s.hand);
+    const double g = r.next();
+    if (g != 0 && g != 1 && g != 2) throw Error("DoorState::from_vector", "grasp must be 0, 1 or 2", to_text(g));
+    s.grasp = static_cast<DoorGrasp>(static_cast<int>(g));
+    r.get(s.grasp_pivot); r.get(s.locked); r.get(s.grip);
+    return s;
+  }
 };
 
 template <DoorGoal Goal>

@@ -74,6 +74,28 @@ class ScrewValve {
     btScalar valve_velocity = 0;  // rad/s, clockwise positive
     bool engaged = false;         // the motor holds the valve: the screw is tight (hidden)
     bool operator==(const State&) const = default;
+
+    // Flat form for checkpoints (lirf's StateCodec picks these up).
+    static constexpr Eigen::Index flat_size = 2 * num_joints + 3;
+    Eigen::VectorXd to_vector() const {
+      Eigen::VectorXd v(flat_size);
+      for (int j = 0; j < num_joints; ++j) { v[j] = joint_position[j]; v[num_joints + j] = joint_velocity[j]; }
+      v[2 * num_joints] = valve_angle; v[2 * num_joints + 1] = valve_velocity; v[2 * num_joints + 2] = engaged ? 1 : 0;
+      return v;
+    }
+    static State from_vector(const Eigen::VectorXd& v) {
+      if (v.size() != flat_size)
+        throw Error("ScrewValve::State::from_vector", "state vector length differs from " + to_text(flat_size), to_text(v.size()));
+      State s;
+      for (int j = 0; j < num_joints; ++j) {
+        s.joint_position[j] = static_cast<btScalar>(v[j]);
+        s.joint_velocity[j] = static_cast<btScalar>(v[num_joints + j]);
+      }
+      s.valve_angle = static_cast<btScalar>(v[2 * num_joints]);
+      s.valve_velocity = static_cast<btScalar>(v[2 * num_joints + 1]);
+      s.engaged = v[2 * num_joints + 2] != 0;
+      return s;
+    }
   };
 
   // The claw's rest pose: fingers opened outwards, clear of the prongs.

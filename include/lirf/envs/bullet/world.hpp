@@ -26,6 +26,7 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/Core>
 #include <btBulletDynamicsCommon.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
@@ -45,6 +46,36 @@ struct BodyState {
   std::array<btScalar, 3> angular_velocity{};
   friend bool operator==(const BodyState&, const BodyState&) = default;
 };
+
+// Flat numeric codec for world states (checkpoints store P and N as vectors of doubles; a
+// double holds every float and double bit pattern exactly).
+class FlatWriter {
+ public:
+  template <class T> void put(const T& v) { data_.push_back(static_cast<double>(v)); }
+  template <class T, std::size_t N> void put(const std::array<T, N>& a) { for (const T& v : a) put(v); }
+  void put(const BodyState& b) { put(b.basis); put(b.origin); put(b.linear_velocity); put(b.angular_velocity); }
+  Eigen::VectorXd finish() const { return Eigen::Map<const Eigen::VectorXd>(data_.data(), Eigen::Index(data_.size())); }
+ private:
+  std::vector<double> data_;
+};
+
+class FlatReader {
+ public:
+  FlatReader(const Eigen::VectorXd& v, const char* where, Eigen::Index expected) : v_(v), where_(where) {
+    if (v.size() != expected)
+      throw Error(where, "state vector length differs from " + to_text(expected), to_text(v.size()));
+  }
+  double next() { return v_[i_++]; }
+  template <class T> void get(T& out) { out = static_cast<T>(next()); }
+  void get(bool& out) { out = next() != 0.0; }
+  template <class T, std::size_t N> void get(std::array<T, N>& a) { for (T& v : a) get(v); }
+  void get(BodyState& b) { get(b.basis); get(b.origin); get(b.linear_velocity); get(b.angular_velocity); }
+ private:
+  const Eigen::VectorXd& v_;
+  const char* where_;
+  Eigen::Index i_ = 0;
+};
+inline constexpr Eigen::Index body_state_size = 18;
 
 inline btVector3 to_vector(const std::array<btScalar, 3>& v) { return {v[0], v[1], v[2]}; }
 inline std::array<btScalar, 3> to_array(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
