@@ -1,2 +1,6 @@
 lirf_example(worlds_tour worlds_tour.cpp)
 target_link_libraries(worlds_tour PRIVATE lirf::envs)
+
+# The main job: LIRF on the door.
+lirf_example(door_locking door_locking.cpp)
+target_link_libraries(door_locking PRIVATE lirf::envs)

@@ -1,0 +1,176 @@
+// door_locking: the paper's main experiment on the bundled Bullet door, end to end.
+//   1. VICE: a single-frame classifier D and a first task policy pi_T^0 from 110 locked doors
+//   2. negatives: the final states of pi_T^0's rollouts
+//   3. IRF: a probe policy pi_R that pulls the door so that D(o*) tells locked from not
+//   4. LIRF: the task policy fine-tuned against D(o_t) + lambda D(o*) at the last step
+// then evaluates VICE, LIRF, LIRF+Verify (and the GT-state baseline) over 100 episodes each.
+// A checkpoint is written after every stage; a second run resumes after the last finished one.
+//
+//   door_locking [--seed N] [--out DIR] [--fresh] [--no-gt] [--scale F]
+//   --scale multiplies every training budget (0.1 for a smoke run).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <string>
+
+#include "lirf/envs/bullet/door.hpp"
+#include "lirf/io/csv.hpp"
+#include "lirf/io/progress.hpp"
+#include "lirf/lirf.hpp"
+#include "lirf/reward/all.hpp"
+
+namespace {
+
+using World = lirf::History<lirf::envs::DoorLock, 4>;  // the task and probe policies see 4 frames
+using Pipeline = lirf::Lirf<World>;
+
+struct Options {
+  std::uint64_t seed = 1;
+  std::filesystem::path out = "door_locking_out";
+  bool fresh = false, gt = true;
+  double scale = 1.0;
+};
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw lirf::Error("door_locking", "option needs a value", a);
+      return argv[++i];
+    };
+    if (a == "--seed") o.seed = std::stoull(value());
+    else if (a == "--out") o.out = value();
+    else if (a == "--fresh") o.fresh = true;
+    else if (a == "--no-gt") o.gt = false;
+    else if (a == "--scale") o.scale = std::stod(value());
+    else throw lirf::Error("door_locking", "unknown option", a);
+  }
+  lirf::require(o.scale > 0 && std::isfinite(o.scale), "door_locking", "--scale must be > 0", o.scale);
+  return o;
+}
+
+long scaled(long steps, double scale) { return std::max(1L, static_cast<long>(std::lround(steps * scale))); }
+
+lirf::LirfPipelineConfig config(const Options& o) {
+  lirf::LirfPipelineConfig c;
+  c.seed = o.seed;
+  c.positives = 110;  // the paper's door used 110 actionable positives
+  c.vice_steps = scaled(60'000, o.scale);
+  c.negatives = 200;
+  c.irf_steps = scaled(20'000, o.scale);
+  c.lirf_steps = scaled(60'000, o.scale);
+  c.start = lirf::LirfStart::fine_tune;
+  c.task_sac.buffer_size = std::max(c.vice_steps, c.lirf_steps);
+  c.task_sac.learning_starts = 1000;
+  c.probe_sac.buffer_size = c.irf_steps;
+  c.probe_sac.learning_starts = 1000;
+  return c;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  const Options opt = parse(argc, argv);
+  std::filesystem::create_directories(opt.out);
+  const auto ckpt = opt.out / "door_locking.ckpt";
+  const auto t0 = std::chrono::steady_clock::now();
+
+  World world;
+  const lirf::LirfPipelineConfig cfg = config(opt);
+  Pipeline lirf(world, cfg);
+  if (!opt.fresh && std::filesystem::exists(ckpt)) {
+    lirf.load(ckpt);
+    std::fprintf(stderr, "resumed from %s after stage '%s'\n", ckpt.c_str(), lirf::stage_name(lirf.stages_done()));
+  }
+
+  // Learning curves and a progress line; both read only what the learner was paid.
+  lirf::CsvWriter curve(opt.out / "curves.csv", {"stage", "episode", "step", "return"});
+  lirf::Progress progress("vice", cfg.vice_steps);
+  lirf::Stage shown = lirf::Stage::none;
+  double recent = 0;
+  lirf.on_episode([&](lirf::Stage s, const lirf::EpisodeInfo& e) {
+    if (s != shown) {
+      if (shown != lirf::Stage::none) progress.finish();
+      const long total = s == lirf::Stage::vice ? cfg.vice_steps : s == lirf::Stage::irf ? cfg.irf_steps : cfg.lirf_steps;
+      progress = lirf::Progress(lirf::stage_name(s), total);
+      shown = s;
+      recent = e.ret;
+    }
+    recent = 0.9 * recent + 0.1 * e.ret;
+    curve.row(static_cast<double>(static_cast<int>(s)), static_cast<double>(e.episode), static_cast<double>(e.step), e.ret);
+    progress.update(e.step, {{"return", recent}, {"episode", static_cast<double>(e.episode)}});
+  });
+  lirf.run(ckpt);
+  if (shown != lirf::Stage::none) progress.finish();
+  const double train_seconds = seconds_since(t0);
+
+  // ---- Evaluation: ground truth from here on ------------------------------------------------
+  const int episodes = 100;
+  lirf::Rng eval_rng(opt.seed + 7777);
+  World eval_world;
+  const auto vice = lirf::evaluate(eval_world, lirf.initial_task_policy(), episodes, eval_rng);
+  const auto plain = lirf::evaluate(eval_world, lirf.task_policy(), episodes, eval_rng);
+  const auto verify = lirf::evaluate_verify(eval_world, lirf.task_policy(), lirf.probe_policy(), lirf.classifier(),
+                                            episodes, eval_rng);
+  // IRF accuracy on fresh examples: new locked doors and new pi_T^0 outcomes, balanced.
+  auto examples = lirf::draw_positives(eval_world, episodes, eval_rng);
+  const auto fresh_negatives = lirf::collect_negatives(eval_world, lirf.initial_task_policy(), episodes, eval_rng);
+  examples.insert(examples.end(), fresh_negatives.begin(), fresh_negatives.end());
+  const auto irf = lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, eval_rng);
+  const auto passive = lirf::evaluate_single_frame(eval_world, lirf.classifier(), examples);
+
+  double gt_success = NAN;
+  if (opt.gt) {
+    // GT-state baseline: same observations and SAC, sparse ground-truth success reward.
+    std::fprintf(stderr, "[gt-state] training %ld steps\n", cfg.lirf_steps + cfg.vice_steps);
+    lirf::Rng gt_rng(opt.seed + 99);
+    World gt_world;
+    lirf::DefaultTaskSac<World> gt_agent(cfg.task_sac, gt_rng);
+    lirf::GroundTruthReward gt_reward;
+    lirf::Progress gt_progress("gt-state", cfg.lirf_steps + cfg.vice_steps);
+    lirf::train(gt_world, gt_agent, gt_reward, cfg.lirf_steps + cfg.vice_steps, gt_rng,
+                [&](const lirf::EpisodeInfo& e) { gt_progress.update(e.step, {{"return", e.ret}}); });
+    gt_progress.finish();
+    gt_success = lirf::evaluate(eval_world, gt_agent, episodes, eval_rng).success_rate;
+  }
+
+  const double total_seconds = seconds_since(t0);
+  std::string table;
+  char line[256];
+  table += "| method | success (" + std::to_string(episodes) + " episodes) |\n|---|---|\n";
+  std::snprintf(line, sizeof line, "| VICE | %.3f |\n| LIRF | %.3f |\n| LIRF+Verify | %.3f (mean %.2f iterations) |\n",
+                vice.success_rate, plain.success_rate, verify.success_rate, verify.mean_iterations);
+  table += line;
+  if (opt.gt) {
+    std::snprintf(line, sizeof line, "| GT-state reward | %.3f |\n", gt_success);
+    table += line;
+  }
+  std::snprintf(line, sizeof line,
+                "\n| IRF | accuracy %.3f (positives %.3f, negatives %.3f); single-frame D alone %.3f; "
+                "positives destroyed by the probe %d/%d |\n",
+                irf.accuracy, irf.positive_accuracy, irf.negative_accuracy, passive.accuracy, irf.positives_destroyed,
+                irf.positives);
+  table += line;
+  std::snprintf(line, sizeof line, "\ntraining %.0f s, total %.0f s, seed %llu\n", train_seconds, total_seconds,
+                static_cast<unsigned long long>(opt.seed));
+  table += line;
+  std::printf("%s", table.c_str());
+  if (FILE* f = std::fopen((opt.out / "results.md").c_str(), "w")) {
+    std::fputs(table.c_str(), f);
+    std::fclose(f);
+  }
+  std::printf("door_locking vice=%.3f lirf=%.3f lirf_verify=%.3f irf_accuracy=%.3f gt_state=%.3f seconds=%.0f\n",
+              vice.success_rate, plain.success_rate, verify.success_rate, irf.accuracy, gt_success, total_seconds);
+  return 0;
+} catch (const lirf::Error& e) {
+  std::fprintf(stderr, "door_locking: %s\n", e.what());
+  return 1;
+}
