@@ -127,6 +127,9 @@ int main(int argc, char** argv) try {
   const auto irf = lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, eval_rng);
   const auto passive = lirf::evaluate_single_frame(eval_world, lirf.classifier(), examples);
 
+  std::fprintf(stderr, "[eval] VICE %.3f  LIRF %.3f  LIRF+Verify %.3f  IRF accuracy %.3f (single frame %.3f)\n",
+               vice.success_rate, plain.success_rate, verify.success_rate, irf.accuracy, passive.accuracy);
+
   double gt_success = NAN;
   if (opt.gt) {
     // GT-state baseline: same observations and SAC, sparse ground-truth success reward.

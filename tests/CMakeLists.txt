@@ -26,6 +26,8 @@ lirf_test(test_pendulum test_pendulum.cpp)
 lirf_test(test_io test_io.cpp)
 lirf_test(test_nn test_nn.cpp)
 lirf_test(test_sac test_sac.cpp)
+lirf_test(test_reward test_reward.cpp)
+lirf_test(test_reward_learning test_reward_learning.cpp LABELS learning)
 
 # The bundled Bullet worlds have their own folder.
 if(TARGET lirf::envs AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/envs/CMakeLists.txt)

@@ -77,10 +77,12 @@ concept Classifier = requires(const C& c, const O& o) {
 };
 
 // The single observation ("frame") a classifier judges: wrappers such as History expose the
-// wrapped world through base(); for a plain world it is observe().
+// wrapped world through base(); a world may offer frame() (e.g. the scene without the robot's
+// own pose); otherwise it is observe().
 template <class E>
 auto frame(const E& e) {
   if constexpr (requires { e.base(); }) return frame(e.base());
+  else if constexpr (requires { { e.frame() } -> FixedVector; }) return e.frame();
   else return e.observe();
 }
 template <class E> using FrameOf = std::remove_cvref_t<decltype(frame(std::declval<const E&>()))>;

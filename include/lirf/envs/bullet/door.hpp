@@ -184,6 +184,13 @@ class Door : public DoorSpec {
 
   Observation observe() const { return observe_with(knob_->getCenterOfMassPosition()); }
 
+  // What the success classifier D judges: the scene without the robot — door angle, closed
+  // flag, frame position, knob position and sin/cos 4θ (observation entries 7–16). The hand is
+  // left out because where the robot happens to be says nothing about the door; judging it
+  // would make D(o*) depend on where the probe leaves the hand.
+  using Frame = Vec<10>;
+  Frame frame() const { return observe().template tail<10>(); }
+
   State state() const {
     State s;
     s.frame = frame_;

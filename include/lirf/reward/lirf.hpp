@@ -1,0 +1,83 @@
+#pragma once
+// Stage 4 of LIRF (Alg. 1 line 4, Eq. 2): the task reward with the interactive terminal term
+//   R(o_t) = D(o_t)                 for t < T
+//   R(o_T) = D(o_T) + lambda D(o*)  at the last step,
+// where o* is the frame after running pi_R (deterministically) in the probe view from s_T.
+// lambda = 1000 as in the paper: the terminal term must outweigh the T dense D(o_t) terms,
+// which a single-frame D would otherwise let the policy collect on aliased failures (Table 5).
+//
+// The probe policy is a template parameter: a trained SAC pi_R, or any scripted Policy in the
+// probe view (the Manual IRF baseline). At the last step the world is left as the probe left
+// it; the training loop resets it next.
+//
+// From scratch or fine-tuned: the reward does not care which agent it pays. The pipeline
+// (pipeline.hpp) either starts pi_T fresh or copies pi_T^0's networks, optimisers and
+// temperature into it (LirfStart), with an empty replay buffer since pi_T^0's stored rewards
+// were VICE's, not Eq. 2's.
+#include <cmath>
+#include <utility>
+
+#include "lirf/core/concepts.hpp"
+#include "lirf/core/error.hpp"
+#include "lirf/reward/irf.hpp"
+
+namespace lirf {
+
+struct LirfConfig {
+  double lambda = 1000;             // weight of the interactive term (paper, Appendix A.5)
+  bool deterministic_probe = true;  // run pi_R's mode, as in evaluation
+
+  void validate() const {
+    require(std::isfinite(lambda) && lambda >= 0, "LirfConfig", "lambda must be finite and >= 0", lambda);
+  }
+};
+
+struct LirfRewardStats {
+  long episodes = 0;            // terminal terms paid
+  double last_d_star = 0;       // D(o*) of the last episode
+  double mean_d_star = 0;       // running mean of D(o*)
+};
+
+template <class C, class ProbePolicy>
+class LirfReward {
+ public:
+  // `rng` drives the probe (its reset and, if not deterministic, its actions); it is copied.
+  LirfReward(const C& d, ProbePolicy& pi_r, const LirfConfig& cfg, Rng rng)
+      : d_(d), pi_r_(pi_r), cfg_((cfg.validate(), cfg)), rng_(std::move(rng)) {}
+
+  template <InteractiveEnvironment Env>
+    requires Classifier<C, FrameOf<Env>> && PolicyFor<ProbePolicy, ProbeOf<Env>>
+  Scalar reward(Env& env, const Step<typename Env::Observation>&, int, bool last) {
+    Scalar r = d_.probability(frame(env));
+    if (last) {
+      const Scalar d_star = d_.probability(run_probe(env, pi_r_, rng_, cfg_.deterministic_probe));
+      r += static_cast<Scalar>(cfg_.lambda) * d_star;
+      ++stats_.episodes;
+      stats_.last_d_star = d_star;
+      stats_.mean_d_star += (d_star - stats_.mean_d_star) / double(stats_.episodes);
+    }
+    return r;
+  }
+
+  const LirfRewardStats& stats() const { return stats_; }
+  const LirfConfig& config() const { return cfg_; }
+
+ private:
+  const C& d_;
+  ProbePolicy& pi_r_;
+  LirfConfig cfg_;
+  Rng rng_;
+  LirfRewardStats stats_;
+};
+
+// Stage 4 as one call: trains `agent` (pi_T) for `steps` environment steps against Eq. 2.
+template <InteractiveEnvironment Env, Agent<Env> A, class C, class ProbePolicy, class OnEpisode = NoCallback>
+  requires Classifier<C, FrameOf<Env>> && PolicyFor<ProbePolicy, ProbeOf<Env>>
+LirfRewardStats train_lirf(Env& env, A& agent, const C& d, ProbePolicy& pi_r, const LirfConfig& cfg, long steps,
+                           Rng& rng, OnEpisode&& on_episode = {}) {
+  LirfReward<C, ProbePolicy> reward(d, pi_r, cfg, rng.split());
+  train(env, agent, reward, steps, rng, std::forward<OnEpisode>(on_episode));
+  return reward.stats();
+}
+
+}  // namespace lirf

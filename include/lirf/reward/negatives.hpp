@@ -1,0 +1,39 @@
+#pragma once
+// Stage 2 of LIRF (Alg. 1 line 2): roll pi_T^0 out n times and keep the final physical states
+// as the actionable negatives N. They are whole states (env.state()), not frames: the IRF will
+// restore and interact with them. Some may be successes by accident; N is a label of origin
+// ("what the current policy produces"), not of ground truth, and is never checked against it.
+//
+// Rollouts sample from the policy by default (deterministic = false): the IRF must learn to
+// reject what the task policy produces while it trains, and that is a stochastic policy.
+#include <vector>
+
+#include "lirf/core/concepts.hpp"
+#include "lirf/core/error.hpp"
+
+namespace lirf {
+
+template <ActionableEnvironment Env, class P>
+  requires PolicyFor<P, Env>
+typename Env::State rollout_final_state(Env& env, P& policy, Rng& rng, bool deterministic = false) {
+  if constexpr (requires { policy.begin_episode(); }) policy.begin_episode();
+  auto obs = env.reset(rng);
+  for (int t = 0; t < Env::horizon; ++t) {
+    const auto s = env.step(policy.act(obs, rng, deterministic));
+    obs = s.observation;
+    if (s.terminal) break;
+  }
+  return env.state();
+}
+
+template <ActionableEnvironment Env, class P>
+  requires PolicyFor<P, Env>
+std::vector<typename Env::State> collect_negatives(Env& env, P& policy, int n, Rng& rng, bool deterministic = false) {
+  require(n > 0, "collect_negatives", "n must be positive", n);
+  std::vector<typename Env::State> negatives;
+  negatives.reserve(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) negatives.push_back(rollout_final_state(env, policy, rng, deterministic));
+  return negatives;
+}
+
+}  // namespace lirf

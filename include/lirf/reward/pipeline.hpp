@@ -1,0 +1,306 @@
+#pragma once
+// The whole of Alg. 1 as one type:
+//   Lirf<History<MiniDoor, 4>, Sac<12, 2>, Vice<Mlp<3, 64, 64, 1>>, Sac<12, 2>> lirf(env, cfg);
+//   lirf.run("run.ckpt");   // VICE -> negatives -> IRF -> LIRF, checkpointing after each stage
+// Each stage is also callable on its own (run_vice, run_negatives, run_irf, run_lirf), and each
+// has a free function of its own (train_vice, collect_negatives, train_irf, train_lirf).
+//
+// The template parameters are checked against the concepts, so a wrong combination fails with
+// the concept's name: the world must be an InteractiveEnvironment, the task agent an Agent on
+// the world's observations, the probe an Agent (or, for the Manual IRF baseline, a Policy) on
+// the probe's, and Vice's classifier must judge the world's frame.
+//
+// Determinism and resuming. Every component and every stage draws from its own stream derived
+// from cfg.seed, and nothing a stage needs lives outside what save() writes; so loading a
+// checkpoint after stage k and running the rest gives bit-identical results to an
+// uninterrupted run. (Mid-stage resumption would also need the SAC replay buffer and step count,
+// which Sac does not expose for restoring.)
+//
+// pi_T for stage 4 is a separate agent: with LirfStart::fine_tune it starts from pi_T^0's
+// networks, optimiser moments and temperature (not its replay buffer: its stored rewards are
+// VICE's); with LirfStart::from_scratch it starts untrained.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "lirf/core/concepts.hpp"
+#include "lirf/core/error.hpp"
+#include "lirf/reward/checkpointing.hpp"
+#include "lirf/reward/irf.hpp"
+#include "lirf/reward/lirf.hpp"
+#include "lirf/reward/negatives.hpp"
+#include "lirf/reward/vice.hpp"
+#include "lirf/rl/loop.hpp"
+#include "lirf/rl/sac.hpp"
+
+namespace lirf {
+
+enum class LirfStart { fine_tune, from_scratch };
+enum class Stage : int { none = 0, vice = 1, negatives = 2, irf = 3, lirf = 4 };
+
+inline const char* stage_name(Stage s) {
+  switch (s) {
+    case Stage::none: return "none";
+    case Stage::vice: return "vice";
+    case Stage::negatives: return "negatives";
+    case Stage::irf: return "irf";
+    case Stage::lirf: return "lirf";
+  }
+  return "?";
+}
+
+struct LirfPipelineConfig {
+  int positives = 100;               // |P|: actionable success examples from the user
+  long vice_steps = 100'000;         // stage 1, environment steps
+  ViceConfig vice;
+  int negatives = 200;               // stage 2: rollouts of pi_T^0, |N|
+  bool deterministic_negatives = false;
+  long irf_steps = 20'000;           // stage 3, probe steps (paper: about 20k for every IRF)
+  bool replace_destroyed_positives = false;  // ground-truth example keeping (IRF consumption count)
+  long lirf_steps = 100'000;         // stage 4, environment steps
+  LirfConfig lirf;
+  LirfStart start = LirfStart::fine_tune;
+  SacConfig task_sac;
+  SacConfig probe_sac;
+  std::uint64_t seed = 1;
+
+  void validate() const {
+    const char* w = "LirfPipelineConfig";
+    require(positives > 0, w, "positives must be positive", positives);
+    require(vice_steps >= 0, w, "vice_steps must be >= 0", vice_steps);
+    require(negatives > 0, w, "negatives must be positive", negatives);
+    require(irf_steps >= 0, w, "irf_steps must be >= 0", irf_steps);
+    require(lirf_steps >= 0, w, "lirf_steps must be >= 0", lirf_steps);
+    vice.validate();
+    lirf.validate();
+    task_sac.validate();
+    probe_sac.validate();
+  }
+};
+
+// A stage-1 component for Env: a RewardSource that seeds positives and owns a classifier of frames.
+template <class V, class Env>
+concept ViceStageFor =
+    ActionableEnvironment<Env> && RewardSource<V, Env> && std::constructible_from<V, const ViceConfig&, Rng&> &&
+    requires(V& v, const V& cv, Env& env, const std::vector<typename Env::State>& p) {
+      v.add_positives(env, p);
+      requires Classifier<std::remove_cvref_t<decltype(cv.classifier())>, FrameOf<Env>>;
+      requires Checkpointable<std::remove_cvref_t<decltype(v.classifier())>>;
+    };
+
+// A learner the pipeline can build from an SacConfig, train and checkpoint.
+template <class A, class Env>
+concept PipelineAgentFor = Agent<A, Env> && std::constructible_from<A, const SacConfig&, Rng&> && Checkpointable<A>;
+
+// The probe: a learner for the IRF POMDP, or a fixed Policy in the probe view (Manual IRF).
+template <class P, class Env>
+concept ProbeFor = InteractiveEnvironment<Env> &&
+                   (PipelineAgentFor<P, ProbeOf<Env>> || PolicyFor<P, ProbeOf<Env>>);
+
+template <InteractiveEnvironment Env>
+using DefaultTaskSac = Sac<dim_v<typename Env::Observation>, dim_v<typename Env::Action>>;
+template <InteractiveEnvironment Env>
+using DefaultProbeSac = Sac<dim_v<typename ProbeOf<Env>::Observation>, dim_v<typename ProbeOf<Env>::Action>>;
+template <class Env>
+using DefaultVice = Vice<DefaultClassifierNet<dim_v<FrameOf<Env>>>>;
+
+namespace pipeline_detail {
+// SplitMix64: independent seeds for the pipeline's streams from one seed.
+inline std::uint64_t mix(std::uint64_t seed, std::uint64_t stream) {
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+template <class T, class Cfg>
+T make(const Cfg& cfg, std::uint64_t seed) {
+  Rng rng(seed);
+  return T(cfg, rng);
+}
+}  // namespace pipeline_detail
+
+template <InteractiveEnvironment Env, class TaskAgent = DefaultTaskSac<Env>, class ViceT = DefaultVice<Env>,
+          class ProbeAgent = DefaultProbeSac<Env>>
+  requires PipelineAgentFor<TaskAgent, Env> && ViceStageFor<ViceT, Env> && ProbeFor<ProbeAgent, Env> &&
+           SerializableState<typename Env::State>
+class Lirf {
+ public:
+  using State = typename Env::State;
+  using ClassifierType = std::remove_cvref_t<decltype(std::declval<const ViceT&>().classifier())>;
+  static constexpr bool learned_probe = PipelineAgentFor<ProbeAgent, ProbeOf<Env>>;
+  // Called after every training episode of every stage (progress, logging).
+  using EpisodeCallback = std::function<void(Stage, const EpisodeInfo&)>;
+
+  // A learned probe is built from cfg.probe_sac; a fixed (scripted) one is passed in.
+  Lirf(Env& env, const LirfPipelineConfig& cfg)
+    requires learned_probe
+      : Lirf(env, cfg, pipeline_detail::make<ProbeAgent>(cfg.probe_sac, pipeline_detail::mix(cfg.seed, 3))) {}
+  Lirf(Env& env, const LirfPipelineConfig& cfg, ProbeAgent probe)
+      : env_(env), cfg_((cfg.validate(), cfg)),
+        task0_(pipeline_detail::make<TaskAgent>(cfg_.task_sac, pipeline_detail::mix(cfg_.seed, 1))),
+        vice_(pipeline_detail::make<ViceT>(cfg_.vice, pipeline_detail::mix(cfg_.seed, 2))), probe_(std::move(probe)),
+        task_(pipeline_detail::make<TaskAgent>(cfg_.task_sac, pipeline_detail::mix(cfg_.seed, 4))) {}
+
+  Stage stages_done() const { return done_; }
+  void on_episode(EpisodeCallback cb) { on_episode_ = std::move(cb); }
+
+  // Stage 1: P from the user, then D and pi_T^0 by VICE.
+  void run_vice() {
+    expect(Stage::none, "run_vice");
+    Rng rng = stage_rng(Stage::vice);
+    p_ = draw_positives(env_, cfg_.positives, rng);
+    vice_.add_positives(env_, p_);
+    train(env_, task0_, vice_, cfg_.vice_steps, rng, callback(Stage::vice));
+    done_ = Stage::vice;
+  }
+
+  // Stage 2: N, the final states of n rollouts of pi_T^0.
+  void run_negatives() {
+    expect(Stage::vice, "run_negatives");
+    Rng rng = stage_rng(Stage::negatives);
+    n_ = collect_negatives(env_, task0_, cfg_.negatives, rng, cfg_.deterministic_negatives);
+    done_ = Stage::negatives;
+  }
+
+  // Stage 3: pi_R in the IRF POMDP against Eq. 1 (nothing to train for a scripted probe).
+  void run_irf() {
+    expect(Stage::negatives, "run_irf");
+    if constexpr (learned_probe) {
+      Rng rng = stage_rng(Stage::irf);
+      auto run = [&](auto keeper) {
+        auto r = train_irf(env_, probe_, vice_.classifier(), p_, n_, cfg_.irf_steps, rng, std::move(keeper),
+                           callback(Stage::irf));
+        irf_report_ = r.report;
+        p_ = std::move(r.positives);
+      };
+      if (cfg_.replace_destroyed_positives) run(ReplaceDestroyedExamples{});
+      else run(RestoreExamples{});
+    }
+    done_ = Stage::irf;
+  }
+
+  // Stage 4: pi_T against Eq. 2, fine-tuned from pi_T^0 or from scratch.
+  void run_lirf() {
+    expect(Stage::irf, "run_lirf");
+    Rng rng = stage_rng(Stage::lirf);
+    if (cfg_.start == LirfStart::fine_tune) copy_learner(task0_, task_);
+    lirf_stats_ = train_lirf(env_, task_, vice_.classifier(), probe_, cfg_.lirf, cfg_.lirf_steps, rng,
+                             callback(Stage::lirf));
+    done_ = Stage::lirf;
+  }
+
+  // Runs the stages not yet done; with a path, saves a checkpoint after each one.
+  void run(const std::filesystem::path& checkpoint = {}) {
+    while (done_ != Stage::lirf) {
+      switch (done_) {
+        case Stage::none: run_vice(); break;
+        case Stage::vice: run_negatives(); break;
+        case Stage::negatives: run_irf(); break;
+        case Stage::irf: run_lirf(); break;
+        case Stage::lirf: break;
+      }
+      if (!checkpoint.empty()) save(checkpoint);
+    }
+  }
+
+  // Everything the finished stages produced: networks, optimisers, P, N, counters.
+  void save(const std::filesystem::path& path) {
+    CheckpointWriter w;
+    w.put_string("lirf/kind", "lirf-pipeline-1");
+    w.put_int("lirf/stages_done", static_cast<int>(done_));
+    w.put_int("lirf/seed", static_cast<std::int64_t>(cfg_.seed));
+    if (done_ >= Stage::vice) {
+      save_learner(w, "task0", task0_);
+      save_learner(w, "classifier", vice_.classifier());
+      w.put_int("classifier/updates", vice_.classifier().stats().updates);
+      put_states(w, "P", p_);
+    }
+    if (done_ >= Stage::negatives) put_states(w, "N", n_);
+    if (done_ >= Stage::irf) {
+      if constexpr (Checkpointable<ProbeAgent>) save_learner(w, "probe", probe_);
+      w.put_int("irf/episodes", irf_report_.episodes);
+      w.put_int("irf/positive_episodes", irf_report_.positive_episodes);
+      w.put_int("irf/positives_replaced", irf_report_.positives_replaced);
+    }
+    if (done_ >= Stage::lirf) {
+      save_learner(w, "task", task_);
+      w.put_int("lirf/episodes", lirf_stats_.episodes);
+      w.put_scalar("lirf/mean_d_star", lirf_stats_.mean_d_star);
+      w.put_scalar("lirf/last_d_star", lirf_stats_.last_d_star);
+    }
+    w.write(path);
+  }
+
+  // Restores a pipeline saved by save(); the next run() continues after the last saved stage.
+  // Must be called on a pipeline that has not run yet (its networks are overwritten).
+  void load(const std::filesystem::path& path) {
+    expect(Stage::none, "load");
+    const CheckpointReader r(path);
+    if (!r.has("lirf/kind") || r.get_string("lirf/kind") != "lirf-pipeline-1")
+      throw Error("Lirf::load(" + path.string() + ")", "not a LIRF pipeline checkpoint", "");
+    const std::int64_t k = r.get_int("lirf/stages_done");
+    if (k < 0 || k > 4) throw Error("Lirf::load(" + path.string() + ")", "stages_done out of range", to_text(k));
+    const auto stage = static_cast<Stage>(k);
+    if (stage >= Stage::vice) {
+      load_learner(r, "task0", task0_);
+      load_learner(r, "classifier", vice_.classifier());
+      vice_.classifier().set_updates(r.get_int("classifier/updates"));
+      p_ = get_states<State>(r, "P");
+    }
+    if (stage >= Stage::negatives) n_ = get_states<State>(r, "N");
+    if (stage >= Stage::irf) {
+      if constexpr (Checkpointable<ProbeAgent>) load_learner(r, "probe", probe_);
+      irf_report_.episodes = r.get_int("irf/episodes");
+      irf_report_.positive_episodes = r.get_int("irf/positive_episodes");
+      irf_report_.positives_replaced = r.get_int("irf/positives_replaced");
+    }
+    if (stage >= Stage::lirf) {
+      load_learner(r, "task", task_);
+      lirf_stats_.episodes = r.get_int("lirf/episodes");
+      lirf_stats_.mean_d_star = r.get_scalar("lirf/mean_d_star");
+      lirf_stats_.last_d_star = r.get_scalar("lirf/last_d_star");
+    }
+    done_ = stage;
+  }
+
+  const LirfPipelineConfig& config() const { return cfg_; }
+  Env& env() { return env_; }
+  TaskAgent& initial_task_policy() { return task0_; }  // pi_T^0 (VICE)
+  TaskAgent& task_policy() { return task_; }           // pi_T (LIRF)
+  ProbeAgent& probe_policy() { return probe_; }        // pi_R
+  const ClassifierType& classifier() const { return vice_.classifier(); }  // D
+  ViceT& vice() { return vice_; }
+  const std::vector<State>& positives() const { return p_; }
+  const std::vector<State>& negatives() const { return n_; }
+  const IrfReport& irf_report() const { return irf_report_; }
+  const LirfRewardStats& lirf_stats() const { return lirf_stats_; }
+  Rng stage_rng(Stage s) const { return Rng(pipeline_detail::mix(cfg_.seed, 100 + static_cast<std::uint64_t>(s))); }
+
+ private:
+  void expect(Stage before, const char* what) const {
+    if (done_ != before)
+      throw Error(std::string("Lirf::") + what, std::string("needs stage '") + stage_name(before) + "' done last",
+                  stage_name(done_));
+  }
+  auto callback(Stage s) {
+    return [this, s](const EpisodeInfo& info) {
+      if (on_episode_) on_episode_(s, info);
+    };
+  }
+
+  Env& env_;
+  LirfPipelineConfig cfg_;
+  TaskAgent task0_;
+  ViceT vice_;
+  ProbeAgent probe_;
+  TaskAgent task_;
+  std::vector<State> p_, n_;
+  Stage done_ = Stage::none;
+  IrfReport irf_report_;
+  LirfRewardStats lirf_stats_;
+  EpisodeCallback on_episode_;
+};
+
+}  // namespace lirf

@@ -1,0 +1,893 @@
+// Unit tests of the LIRF stages on the toy MiniDoor world: classifier, Eq. 1, Eq. 2, Alg. 2,
+// the baselines, checkpoints and the composed pipeline. Small networks and few steps, so the
+// file also runs under Debug + sanitizers; the learning results are in test_reward_learning.cpp.
+#include <doctest/doctest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <new>
+#include <string>
+#include <vector>
+
+#include "lirf/core/history.hpp"
+#include "lirf/envs/pendulum.hpp"
+#include "lirf/reward/all.hpp"
+#include "lirf/testing.hpp"
+
+// Counts heap allocations so a test can prove the per-step paths do not allocate. (GCC sees
+// through the replacement and flags malloc/free against new/delete; they do match here.)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+namespace { std::atomic<long> g_allocations{0}; }
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace fs = std::filesystem;
+using lirf::Scalar;
+using lirf::Vec;
+using lirf::testing::deg;
+using lirf::testing::MiniDoor;
+
+namespace {
+
+using World = lirf::History<MiniDoor, 4>;
+using GuardedWorld = lirf::History<lirf::testing::SuccessGuard<MiniDoor>, 4>;
+using TinyTask = lirf::Sac<12, 2, lirf::Mlp<12, 16, 16, 4>, lirf::Mlp<14, 16, 16, 1>>;
+using TinyProbe = lirf::Sac<4, 1, lirf::Mlp<4, 16, 16, 2>, lirf::Mlp<5, 16, 16, 1>>;
+using TinyNet = lirf::Mlp<3, 16, 16, 1>;
+using TinyVice = lirf::Vice<TinyNet>;
+using TinyLirf = lirf::Lirf<World, TinyTask, TinyVice, TinyProbe>;
+using PullProbe = lirf::testing::ConstantPolicy<Vec<1>, Vec<1>>;  // MiniDoor's probe, unwrapped
+
+// D from the slider alone: about 0.73 when shut, low when open. Scripted, so rewards are exact.
+struct SliderD {
+  Scalar logit(const Vec<3>& o) const { return 10 * (Scalar(0.1) - o[0]); }
+  Scalar probability(const Vec<3>& o) const { return lirf::sigmoid(logit(o)); }
+};
+
+PullProbe pull(Scalar a) {
+  PullProbe p;
+  p.action = Vec<1>(a);
+  return p;
+}
+
+lirf::SacConfig tiny_sac() {
+  lirf::SacConfig c;
+  c.batch_size = 32;
+  c.buffer_size = 4000;
+  c.learning_starts = 50;
+  c.actor_lr = c.critic_lr = c.alpha_lr = 1e-3;
+  return c;
+}
+
+lirf::LirfPipelineConfig tiny_pipeline(std::uint64_t seed = 7) {
+  lirf::LirfPipelineConfig c;
+  c.seed = seed;
+  c.positives = 12;
+  c.negatives = 6;
+  c.vice_steps = 240;
+  c.irf_steps = 120;
+  c.lirf_steps = 240;
+  c.task_sac = c.probe_sac = tiny_sac();
+  c.vice.classifier.batch_size = 32;
+  c.vice.train_every = 4;
+  return c;
+}
+
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& tag) {
+    path = fs::temp_directory_path() / ("lirf_test_reward_" + tag + "_" + std::to_string(::getpid()));
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+std::string error_text(const auto& f) {
+  try {
+    f();
+  } catch (const lirf::Error& e) {
+    return e.what();
+  }
+  return "<no lirf::Error>";
+}
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+// Every parameter vector and optimiser state, for bitwise comparisons.
+template <class L>
+std::vector<lirf::Vector> learned_numbers(L& l) {
+  std::vector<lirf::Vector> out;
+  l.visit_state([&](const char*, lirf::Vector& p) { out.push_back(p); });
+  l.visit_optimisers([&](const char*, lirf::Adam& a) {
+    out.push_back(a.first_moment());
+    out.push_back(a.second_moment());
+    out.push_back(lirf::Vector::Constant(1, static_cast<Scalar>(a.steps())));
+  });
+  return out;
+}
+
+// A State with its own serialisation, and one served by a StateCodec specialisation.
+struct Blob {
+  double a = 0;
+  float b = 0;
+  Eigen::VectorXd to_vector() const { return Eigen::Vector2d(a, b); }
+  static Blob from_vector(const Eigen::VectorXd& v) { return {v[0], static_cast<float>(v[1])}; }
+};
+struct Pair {
+  int i = 0;
+  double x = 0;
+};
+
+}  // namespace
+
+template <>
+struct lirf::StateCodec<Pair> {
+  static Eigen::VectorXd to_vector(const Pair& p) { return Eigen::Vector2d(p.i, p.x); }
+  static Pair from_vector(const Eigen::VectorXd& v) { return {static_cast<int>(v[0]), v[1]}; }
+};
+
+// ---- compile-time contracts ------------------------------------------------------------------
+
+template <class... T>
+concept Composes = requires { typename lirf::Lirf<T...>; };
+
+static_assert(lirf::InteractiveEnvironment<MiniDoor>);
+static_assert(lirf::InteractiveEnvironment<World>);
+static_assert(lirf::InteractiveEnvironment<GuardedWorld>);
+static_assert(std::same_as<lirf::FrameOf<GuardedWorld>, Vec<3>>);
+static_assert(lirf::Classifier<lirf::SuccessClassifier<TinyNet>, Vec<3>>);
+static_assert(lirf::RewardSource<TinyVice, World>);
+static_assert(!lirf::RewardSource<lirf::Vice<lirf::Mlp<4, 8, 1>>, World>);  // judges 4-d frames
+static_assert(lirf::RewardSource<lirf::GroundTruthReward, World>);
+static_assert(!lirf::RewardSource<lirf::GroundTruthReward, lirf::Pendulum>);  // no success()
+static_assert(lirf::SerializableState<MiniDoor::State> && lirf::SerializableState<Blob> &&
+              lirf::SerializableState<Pair> && !lirf::SerializableState<int>);
+static_assert(Composes<World, TinyTask, TinyVice, TinyProbe>);
+static_assert(Composes<World, TinyTask, TinyVice, lirf::testing::ConstantPolicy<Vec<4>, Vec<1>>>);  // Manual IRF
+static_assert(!Composes<lirf::Pendulum, lirf::Sac<3, 1>, lirf::Vice<lirf::Mlp<3, 8, 1>>, lirf::Sac<3, 1>>);
+static_assert(!Composes<World, lirf::Sac<3, 2>, TinyVice, TinyProbe>);           // task agent for another world
+static_assert(!Composes<World, TinyTask, lirf::Vice<lirf::Mlp<12, 8, 1>>, TinyProbe>);  // D on histories
+static_assert(!Composes<World, TinyTask, TinyVice, TinyTask>);                    // probe in the task's space
+
+// ---- the toy world ---------------------------------------------------------------------------
+
+TEST_CASE("MiniDoor aliases the latch modulo 90 degrees and only a locked door holds") {
+  MiniDoor a, b;
+  a.restore(MiniDoor::State(0, 5 * deg));
+  b.restore(MiniDoor::State(0, 95 * deg));
+  CHECK((a.observe() - b.observe()).norm() < 1e-6f);
+  CHECK(a.success());
+  CHECK_FALSE(b.success());
+  // The probe's pull opens the unlocked door and not the locked one.
+  auto pa = a.probe();
+  auto pb = b.probe();
+  pa.step(Vec<1>(0.7f));
+  pb.step(Vec<1>(0.7f));
+  CHECK(a.state()[0] == 0.0);
+  CHECK(b.state()[0] == doctest::Approx(0.3));
+  CHECK(a.success());
+  // A yank rattles a locked latch loose, 15 degrees per step.
+  for (int i = 0; i < 3; ++i) pa.step(Vec<1>(1.0f));
+  CHECK_FALSE(a.success());
+  CHECK(a.state()[1] == doctest::Approx(50 * deg));
+  // The task turns 30 degrees per step and locks from the starting alias in three turns.
+  MiniDoor w;
+  w.restore(MiniDoor::State(0.5, 90 * deg));
+  for (int i = 0; i < 3; ++i) w.step(Vec<2>(1.0f, -1.0f));
+  CHECK(w.success());
+  CHECK_THROWS_AS(w.restore(MiniDoor::State(2.0, 0)), lirf::Error);
+}
+
+TEST_CASE("SuccessGuard throws while armed and counts every call") {
+  GuardedWorld env;
+  env.restore(MiniDoor::State(0, 0));
+  CHECK(env.success());
+  {
+    lirf::testing::ArmedScope armed(env.base());
+    CHECK_THROWS_WITH_AS(env.success(), doctest::Contains("ground truth"), lirf::Error);
+  }
+  CHECK(env.success());
+  CHECK(env.base().calls() == 3);
+}
+
+TEST_CASE("check_success_rate reports the measured rate against the requirement") {
+  lirf::Rng rng(3);
+  MiniDoor env;
+  auto push_only = lirf::testing::ConstantPolicy<Vec<3>, Vec<2>>{Vec<2>(1, 0)};
+  auto expert = lirf::testing::scripted<Vec<3>, Vec<2>>([&](const Vec<3>&, lirf::Rng&) { return env.expert_action(); });
+  const auto fail = lirf::testing::check_success_rate(env, push_only, 20, 0.5, rng);
+  const auto pass = lirf::testing::check_success_rate(env, expert, 20, 0.9, rng);
+  CHECK_FALSE(fail.passed);
+  CHECK(fail.rate == 0.0);
+  CHECK(contains(fail.message, "success rate 0 over 20 episodes (required >= 0.5)"));
+  CHECK(pass.passed);
+  CHECK(pass.rate == 1.0);
+}
+
+// ---- classifier ------------------------------------------------------------------------------
+
+TEST_CASE("ClassifierConfig and the stage configs reject bad values naming the field") {
+  auto rejects = [](auto cfg, auto mutate, const char* field) {
+    mutate(cfg);
+    const std::string text = error_text([&] { cfg.validate(); });
+    CHECK_MESSAGE(contains(text, field), text);
+  };
+  using C = lirf::ClassifierConfig;
+  rejects(C{}, [](C& c) { c.lr = std::nan(""); }, "lr");
+  rejects(C{}, [](C& c) { c.batch_size = 1; }, "batch_size");
+  rejects(C{}, [](C& c) { c.weight_decay = -1; }, "weight_decay");
+  rejects(C{}, [](C& c) { c.mixup_alpha = 0; }, "mixup_alpha");
+  rejects(C{}, [](C& c) { c.negative_capacity = 0; }, "negative_capacity");
+  rejects(lirf::ViceConfig{}, [](lirf::ViceConfig& c) { c.train_every = 0; }, "train_every");
+  rejects(lirf::LirfConfig{}, [](lirf::LirfConfig& c) { c.lambda = INFINITY; }, "lambda");
+  rejects(lirf::VerifyConfig{}, [](lirf::VerifyConfig& c) { c.max_iterations = 0; }, "max_iterations");
+  rejects(lirf::VerifyConfig{}, [](lirf::VerifyConfig& c) { c.threshold = 1; }, "threshold");
+  rejects(lirf::GaifoConfig{}, [](lirf::GaifoConfig& c) { c.train_steps = -1; }, "train_steps");
+  rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) { c.negatives = 0; }, "negatives");
+  rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) { c.task_sac.gamma = 2; }, "gamma");
+  CHECK_NOTHROW(C{}.validate());
+  CHECK(C{}.lr == 3e-4);
+  CHECK(C{}.batch_size == 256);
+  CHECK(C{}.mixup);
+  CHECK(lirf::LirfConfig{}.lambda == 1000);
+  CHECK(lirf::VerifyConfig{}.max_iterations == 10);
+  lirf::Rng rng(1);
+  C bad;
+  bad.lr = 0;
+  CHECK_THROWS_AS((lirf::SuccessClassifier<TinyNet>(bad, rng)), lirf::Error);
+}
+
+TEST_CASE("log D and log of one minus D come from the logit and stay finite") {
+  lirf::Rng rng(1);
+  lirf::SuccessClassifier<lirf::Mlp<1, 1>> d({}, rng);
+  d.network().params() << 1, 0;  // f(o) = o
+  for (float f : {-100.f, -20.f, -1.f, 0.f, 0.5f, 3.f, 20.f, 100.f}) {
+    const Vec<1> o(f);
+    CHECK(d.logit(o) == f);
+    CHECK(std::isfinite(d.log_probability(o)));
+    CHECK(std::isfinite(d.log_one_minus_probability(o)));
+    CHECK(d.log_probability(o) - d.log_one_minus_probability(o) == doctest::Approx(f).epsilon(1e-5));
+    CHECK(lirf::log_probability(d, o) == d.log_probability(o));
+    if (std::abs(f) <= 3) {
+      CHECK(d.log_probability(o) == doctest::Approx(std::log(d.probability(o))).epsilon(1e-5));
+      CHECK(d.log_one_minus_probability(o) == doctest::Approx(std::log(1 - d.probability(o))).epsilon(1e-5));
+    }
+  }
+  CHECK(d.log_one_minus_probability(Vec<1>(100)) == -100.f);
+  CHECK(d.log_probability(Vec<1>(-100)) == -100.f);
+}
+
+TEST_CASE("classifier step descends the BCE gradient of a balanced batch") {
+  lirf::Rng rng(3);
+  lirf::ClassifierConfig cfg;
+  cfg.batch_size = 2;  // one positive, one negative: the batch is known
+  cfg.mixup = false;
+  cfg.weight_decay = 0;
+  cfg.lr = 1e-3;
+  using Net = lirf::Mlp<2, 4, 1>;
+  lirf::SuccessClassifier<Net> d(cfg, rng);
+  const Vec<2> pos(0.3f, -0.8f), neg(-0.5f, 0.9f);
+  d.add_positive(pos);
+  d.add_negative(neg);
+  auto loss = [&](const lirf::Vector& params) {
+    Net n;
+    n.params() = params;
+    lirf::Matrix x(2, 2);
+    x << pos, neg;
+    typename Net::Cache c;
+    const lirf::Matrix& f = n.forward(x, c);
+    return 0.5 * (std::log1p(std::exp(-double(f(0, 0)))) + std::log1p(std::exp(double(f(0, 1)))));
+  };
+  const lirf::Vector before = d.network().params();
+  const double l0 = loss(before);
+  const auto& stats = d.train_step(rng);
+  CHECK(stats.loss == doctest::Approx(l0).epsilon(1e-5));
+  // Adam's first step moves each parameter by lr against the sign of its gradient.
+  const lirf::Vector moved = d.network().params() - before;
+  int checked = 0;
+  for (Eigen::Index i = 0; i < before.size(); ++i) {
+    lirf::Vector p = before, m = before;
+    p[i] += 1e-3f;
+    m[i] -= 1e-3f;
+    const double g = (loss(p) - loss(m)) / 2e-3;
+    if (std::abs(g) < 1e-3) continue;
+    ++checked;
+    CHECK_MESSAGE(moved[i] * g < 0, "parameter " << i);
+    CHECK(std::abs(moved[i]) == doctest::Approx(1e-3).epsilon(0.01));
+  }
+  CHECK(checked > 5);
+}
+
+TEST_CASE("classifier separates shut from open doors and mixup draws are Beta distributed") {
+  lirf::Rng rng(5);
+  lirf::ClassifierConfig cfg;
+  cfg.batch_size = 64;
+  cfg.lr = 3e-3;
+  lirf::SuccessClassifier<TinyNet> d(cfg, rng);
+  lirf::Batch<3> shut(3, 50), open(3, 50);
+  for (int j = 0; j < 50; ++j) {
+    const float s = float(rng.uniform(-1, 1)), c = float(rng.uniform(-1, 1));
+    shut.col(j) = Vec<3>(0, s, c);
+    open.col(j) = Vec<3>(float(rng.uniform(0.3, 1)), s, c);
+    d.add_positive(shut.col(j));
+    d.add_negative(open.col(j));
+  }
+  for (int k = 0; k < 300; ++k) d.train_step(rng);
+  const double acc = lirf::classifier_accuracy(d, shut, open);
+  MESSAGE("shut vs open accuracy " << acc << " loss " << d.stats().loss);
+  CHECK(acc >= 0.95);
+  // Beta(1, 1) is uniform; Beta(0.4, 0.4) has variance 1 / (4 (2a + 1)).
+  for (double a : {1.0, 0.4, 2.0}) {
+    double sum = 0, sq = 0;
+    const int n = 20000;
+    for (int i = 0; i < n; ++i) {
+      const double x = lirf::sample_symmetric_beta(a, rng);
+      REQUIRE((x >= 0 && x <= 1));
+      sum += x;
+      sq += x * x;
+    }
+    const double mean = sum / n, var = sq / n - mean * mean;
+    CHECK(mean == doctest::Approx(0.5).epsilon(0.02));
+    CHECK(var == doctest::Approx(1.0 / (4 * (2 * a + 1))).epsilon(0.05));
+  }
+}
+
+// ---- VICE ------------------------------------------------------------------------------------
+
+TEST_CASE("Vice pays the selected reward and trains on the policy frames") {
+  lirf::Rng rng(2);
+  World env;
+  lirf::ViceConfig cfg;
+  cfg.classifier.batch_size = 8;
+  cfg.train_every = 3;
+  cfg.train_steps = 2;
+  for (auto kind : {lirf::ViceRewardKind::logit, lirf::ViceRewardKind::log_probability,
+                    lirf::ViceRewardKind::probability}) {
+    cfg.reward = kind;
+    TinyVice vice(cfg, rng);
+    vice.add_positives(env, lirf::draw_positives(env, 5, rng));
+    CHECK(vice.classifier().positives().size() == 5);
+    env.reset(rng);
+    const auto s = env.step(Vec<2>(0.3f, 0.1f));
+    const Vec<3> f = lirf::frame(env);
+    const Scalar logit = vice.classifier().logit(f);
+    const Scalar r = vice.reward(env, s, 1, false);
+    const Scalar expected = kind == lirf::ViceRewardKind::logit             ? logit
+                            : kind == lirf::ViceRewardKind::log_probability ? lirf::log_sigmoid(logit)
+                                                                            : lirf::sigmoid(logit);
+    CHECK(r == expected);
+    CHECK(vice.classifier().negatives().size() == 1);
+    vice.reward(env, s, 2, false);
+    CHECK(vice.classifier().stats().updates == 0);
+    vice.reward(env, s, 3, false);  // every third step: two classifier updates
+    CHECK(vice.classifier().stats().updates == 2);
+  }
+}
+
+TEST_CASE("VICE reward and classifier updates do not allocate once sized") {
+  lirf::Rng rng(4);
+  World env;
+  lirf::ViceConfig cfg;
+  cfg.classifier.batch_size = 32;
+  cfg.train_every = 1;
+  TinyVice vice(cfg, rng);
+  vice.add_positives(env, lirf::draw_positives(env, 10, rng));
+  env.reset(rng);
+  auto s = env.step(Vec<2>(0.5f, 0.2f));
+  vice.reward(env, s, 1, false);  // sizes the network caches
+  const long before = g_allocations.load();
+  for (int t = 2; t < 30; ++t) {
+    s = env.step(Vec<2>(0.1f, -0.3f));
+    vice.reward(env, s, t, false);
+  }
+  CHECK(g_allocations.load() - before == 0);
+  CHECK(vice.classifier().stats().updates == 29);
+}
+
+// ---- negatives and the IRF POMDP -------------------------------------------------------------
+
+TEST_CASE("negatives are the final states of task rollouts") {
+  lirf::Rng rng(6);
+  World env;
+  auto still = lirf::testing::scripted<Vec<12>, Vec<2>>([](const Vec<12>&, lirf::Rng&) { return Vec<2>(1, 0); });
+  const auto n = lirf::collect_negatives(env, still, 5, rng);
+  REQUIRE(n.size() == 5);
+  for (const auto& s : n) {
+    CHECK(s[0] == 0.0);                       // pushed shut
+    CHECK(std::abs(s[1] - 90 * deg) <= 10 * deg + 1e-9);  // latch untouched: unlocked
+  }
+  CHECK_THROWS_AS(lirf::collect_negatives(env, still, 0, rng), lirf::Error);
+}
+
+TEST_CASE("Eq 1 pays log D for sigma in P and log of one minus D for sigma in N") {
+  lirf::Rng rng(1);
+  MiniDoor world;
+  const std::vector<MiniDoor::State> p{MiniDoor::State(0, 0)};
+  // N is a label of origin: the second negative is in fact locked and is still paid as N.
+  const std::vector<MiniDoor::State> n{MiniDoor::State(0, 90 * deg), MiniDoor::State(0, 0)};
+  lirf::IrfPomdp<MiniDoor> irf(world, p, n);
+  SliderD d;
+  lirf::IrfReward<SliderD> reward(d);
+  auto probe = pull(0.7f);
+  const double shut_logit = 1.0, open_logit = 10 * (0.1 - 0.3);
+  double seen_locked_negative = 0;
+  for (int e = 0; e < 6; ++e) {
+    auto o = irf.reset(rng);
+    CHECK(irf.positive() == (e % 2 == 0));
+    const bool locked = world.locked();
+    for (int t = 1; t <= MiniDoor::Probe::horizon; ++t) {
+      const auto s = irf.step(probe.act(o, rng, true));
+      CHECK(s.terminal == (t == MiniDoor::Probe::horizon));
+      const Scalar r = reward.reward(irf, s, t, s.terminal);
+      CHECK(r == lirf::irf_reward(d, lirf::frame(world), irf.positive()));
+      if (irf.positive()) {
+        CHECK(r == doctest::Approx(-std::log1p(std::exp(-shut_logit))));  // log sigmoid(1)
+      } else if (locked) {
+        seen_locked_negative += 1;
+        CHECK(r == doctest::Approx(-std::log1p(std::exp(shut_logit))));  // log(1 - sigmoid(1))
+      } else if (t == 1) {
+        CHECK(r == doctest::Approx(-std::log1p(std::exp(open_logit))));  // opened to p = 0.3
+      }
+      o = s.observation;
+    }
+  }
+  CHECK(seen_locked_negative > 0);
+  CHECK(irf.report().episodes == 6);
+  CHECK(irf.report().positive_episodes == 3);
+}
+
+TEST_CASE("destroyed positives are replaced and counted only by the ground-truth keeper") {
+  lirf::Rng rng(2);
+  GuardedWorld world;
+  const auto p = lirf::draw_positives(world, 4, rng);
+  const std::vector<MiniDoor::State> n{MiniDoor::State(0, 90 * deg)};
+  auto yank = lirf::testing::ConstantPolicy<Vec<4>, Vec<1>>{Vec<1>(1.0f)};
+  auto gentle = lirf::testing::ConstantPolicy<Vec<4>, Vec<1>>{Vec<1>(0.7f)};
+  auto run = [&](auto& probe, auto keeper) {
+    lirf::IrfPomdp<GuardedWorld, decltype(keeper)> irf(world, p, n, keeper);
+    for (int e = 0; e < 10; ++e) {
+      auto o = irf.reset(rng);
+      for (int t = 0; t < 3; ++t) o = irf.step(probe.act(o, rng, true)).observation;
+    }
+    irf.settle(rng);
+    return std::make_pair(irf.report(), irf.positives());
+  };
+  // Three yanks always rattle a centred latch loose: every positive episode destroys one.
+  const auto [yanked, p_after] = run(yank, lirf::ReplaceDestroyedExamples{});
+  CHECK(yanked.positive_episodes == 5);
+  CHECK(yanked.positives_replaced == 5);
+  for (const auto& s : p_after) {
+    world.restore(s);
+    CHECK(world.success());  // replaced by fresh examples
+  }
+  const auto [gentled, unused] = run(gentle, lirf::ReplaceDestroyedExamples{});
+  CHECK(gentled.positives_replaced == 0);
+  // The default keeper never reads ground truth, even when the probe destroys everything.
+  lirf::testing::ArmedScope armed(world.base());
+  const auto [restored, same] = run(yank, lirf::RestoreExamples{});
+  CHECK(restored.positives_replaced == 0);
+  CHECK(same.size() == p.size());
+  CHECK_THROWS_AS(run(yank, lirf::ReplaceDestroyedExamples{}), lirf::Error);
+}
+
+TEST_CASE("evaluate_irf scores pulling against passive judging on aliased examples") {
+  lirf::Rng rng(3);
+  World world;
+  std::vector<MiniDoor::State> examples;
+  for (int i = 0; i < 10; ++i) {
+    examples.push_back(world.sample_success(rng));
+    examples.push_back(MiniDoor::State(0, rng.uniform(80, 100) * deg));  // aliased failures
+  }
+  SliderD d;
+  auto gentle = lirf::testing::ConstantPolicy<Vec<4>, Vec<1>>{Vec<1>(0.7f)};
+  auto yank = lirf::testing::ConstantPolicy<Vec<4>, Vec<1>>{Vec<1>(1.0f)};
+  const auto passive = lirf::evaluate_single_frame(world, d, examples);
+  const auto pulled = lirf::evaluate_irf(world, gentle, d, examples, rng);
+  const auto yanked = lirf::evaluate_irf(world, yank, d, examples, rng);
+  CHECK(passive.accuracy == 0.5);
+  CHECK(pulled.accuracy == 1.0);
+  CHECK(pulled.positives == 10);
+  CHECK(pulled.positives_destroyed == 0);
+  CHECK(yanked.positives_destroyed == 10);
+  CHECK(yanked.positive_accuracy == 0.0);
+}
+
+// ---- Eq. 2 and Alg. 2 ------------------------------------------------------------------------
+
+TEST_CASE("LIRF pays D for t below T and D plus lambda D of o star at T") {
+  lirf::Rng rng(1);
+  MiniDoor env;
+  SliderD d;
+  auto probe = pull(0.7f);
+  lirf::LirfConfig cfg;
+  lirf::LirfReward<SliderD, PullProbe> reward(d, probe, cfg, rng.split());
+  const Scalar shut = lirf::sigmoid(1.0f);
+  for (double theta : {0.0, 90 * deg}) {
+    env.restore(MiniDoor::State(0, theta));
+    const lirf::Step<Vec<3>> s{env.observe(), 0, false};
+    CHECK(reward.reward(env, s, 3, false) == shut);          // dense term only
+    CHECK(env.state()[0] == 0.0);                            // no probing before T
+    const Scalar r = reward.reward(env, s, MiniDoor::horizon, true);
+    // Locked: the pull leaves it shut (D* = D(shut)); unlocked: 3 pulls open it to 0.9.
+    const Scalar d_star = theta == 0.0 ? shut : lirf::sigmoid(10 * (0.1f - 0.9f));
+    CHECK(r == doctest::Approx(shut + 1000 * d_star));
+    CHECK(reward.stats().last_d_star == doctest::Approx(d_star));
+  }
+  CHECK(reward.stats().episodes == 2);
+  lirf::LirfConfig none;
+  none.lambda = 0;
+  lirf::LirfReward<SliderD, PullProbe> dense(d, probe, none, rng.split());
+  env.restore(MiniDoor::State(0, 0));
+  CHECK(dense.reward(env, {env.observe(), 0, false}, 8, true) == shut);
+}
+
+TEST_CASE("IRF and LIRF rewards do not allocate once sized") {
+  lirf::Rng rng(5);
+  World env;
+  TinyProbe pi_r(tiny_sac(), rng);
+  SliderD d;
+  lirf::LirfReward<SliderD, TinyProbe> lirf_reward(d, pi_r, {}, rng.split());
+  lirf::IrfPomdp<World> irf(env, {MiniDoor::State(0, 0)}, {MiniDoor::State(0, 90 * deg)});
+  lirf::IrfReward<SliderD> irf_reward(d);
+  auto run = [&] {
+    env.reset(rng);
+    auto s = env.step(Vec<2>(0.5f, 0.f));
+    lirf_reward.reward(env, s, 1, false);
+    lirf_reward.reward(env, s, 8, true);
+    auto o = irf.reset(rng);
+    for (int t = 1; t <= 3; ++t) {
+      const auto ps = irf.step(pi_r.act(o, rng, false));
+      irf_reward.reward(irf, ps, t, ps.terminal);
+      o = ps.observation;
+    }
+  };
+  run();
+  const long before = g_allocations.load();
+  for (int i = 0; i < 10; ++i) run();
+  CHECK(g_allocations.load() - before == 0);
+}
+
+namespace {
+// Pushes the door shut and turns the latch 30 degrees on the first step of each episode.
+struct TurnOncePolicy {
+  using Observation = Vec<3>;
+  using Action = Vec<2>;
+  int t = 0, episodes = 0;
+  void begin_episode() {
+    t = 0;
+    ++episodes;
+  }
+  Action act(const Observation&, lirf::Rng&, bool) { return Action(1.0f, t++ == 0 ? -1.0f : 0.0f); }
+};
+}  // namespace
+
+TEST_CASE("verify stops once D of o star exceeds one half and keeps the world between rounds") {
+  lirf::Rng rng(1);
+  MiniDoor env;
+  env.restore(MiniDoor::State(1, 90 * deg));
+  TurnOncePolicy pi_t;
+  auto pi_r = pull(0.7f);
+  SliderD d;
+  std::vector<Scalar> seen;
+  const auto r = lirf::perform_and_verify(env, pi_t, pi_r, d, rng, {},
+                                          [&](const lirf::VerifyIteration& it) { seen.push_back(it.d_star); });
+  // 90 -> 60 (unlocked: the pull opens it, D* low) -> 30 (locked: D* = D(shut)).
+  CHECK(r.claimed_success);
+  CHECK(r.iterations == 2);
+  REQUIRE(seen.size() == 2);
+  CHECK(seen[0] < 0.5f);
+  CHECK(seen[1] == lirf::sigmoid(1.0f));
+  CHECK(r.d_star == seen[1]);
+  CHECK(pi_t.episodes == 2);
+  CHECK(env.success());
+}
+
+TEST_CASE("verify gives up after ten iterations") {
+  lirf::Rng rng(1);
+  MiniDoor env;
+  env.restore(MiniDoor::State(1, 90 * deg));
+  auto idle = lirf::testing::ConstantPolicy<Vec<3>, Vec<2>>{};
+  auto pi_r = pull(0.7f);
+  SliderD d;
+  const auto r = lirf::perform_and_verify(env, idle, pi_r, d, rng);
+  CHECK_FALSE(r.claimed_success);
+  CHECK(r.iterations == 10);
+  lirf::VerifyConfig three;
+  three.max_iterations = 3;
+  lirf::Verifier verifier(idle, pi_r, d, three);
+  CHECK(verifier.run(env, rng).iterations == 3);
+}
+
+TEST_CASE("evaluate_verify reports ground truth success against the iteration budget") {
+  lirf::Rng rng(2);
+  MiniDoor env;
+  TurnOncePolicy pi_t;
+  auto pi_r = pull(0.7f);
+  SliderD d;
+  const auto ev = lirf::evaluate_verify(env, pi_t, pi_r, d, 40, rng);
+  // From 90 +- 10: one turn leaves it unlocked, the second locks it (unless it stops at 40).
+  CHECK(ev.success_by_budget.size() == 10);
+  CHECK(ev.success_by_budget[0] == 0.0);
+  CHECK(ev.success_by_budget[1] >= 0.9);
+  CHECK(ev.success_rate >= 0.9);
+  CHECK(ev.false_claim_rate == 0.0);
+  CHECK(ev.mean_iterations >= 2.0);
+  int total = 0;
+  for (int h : ev.iterations_histogram) total += h;
+  CHECK(total == 40);
+  CHECK(ev.iterations_histogram[0] == 0);
+}
+
+// ---- baselines -------------------------------------------------------------------------------
+
+TEST_CASE("the GT state reward pays for success only") {
+  MiniDoor env;
+  lirf::GroundTruthReward every;
+  lirf::GroundTruthReward at_end{lirf::GroundTruthReward::When::last_step};
+  env.restore(MiniDoor::State(0, 0));
+  const lirf::Step<Vec<3>> s{env.observe(), 0, false};
+  CHECK(every.reward(env, s, 1, false) == 1);
+  CHECK(at_end.reward(env, s, 1, false) == 0);
+  CHECK(at_end.reward(env, s, 8, true) == 1);
+  env.restore(MiniDoor::State(0, 90 * deg));
+  CHECK(every.reward(env, s, 1, false) == 0);
+}
+
+TEST_CASE("GAIfO judges frame pairs of the expert against the policy") {
+  lirf::Rng rng(3);
+  World env;
+  lirf::GaifoConfig cfg;
+  cfg.discriminator.batch_size = 16;
+  cfg.train_every = 2;
+  lirf::Gaifo<lirf::Mlp<6, 16, 16, 1>> gaifo(cfg, rng);
+  CHECK_THROWS_AS(lirf::train_gaifo(env, *std::make_unique<TinyTask>(tiny_sac(), rng), gaifo, 10, rng), lirf::Error);
+  // A scripted expert that reads the world; its demonstrations lock the door.
+  auto expert = [](const World& w, lirf::Rng&) { return w.base().expert_action(); };
+  gaifo.collect_demonstrations(env, expert, 3, rng);
+  CHECK(gaifo.demonstrations() == 3);
+  CHECK(gaifo.discriminator().positives().size() == 3 * World::horizon);
+  CHECK(env.base().success());
+  // The reward sees (o, o') through FramePairs.
+  lirf::FramePairs<World> pairs(env);
+  pairs.reset(rng);
+  const Vec<3> before = lirf::frame(env);
+  const auto s = pairs.step(Vec<2>(0.5f, 0.5f));
+  CHECK(pairs.previous_frame() == before);
+  const Scalar r = gaifo.reward(pairs, s, 1, false);
+  CHECK(r == gaifo.discriminator().log_probability(decltype(gaifo)::pair(before, lirf::frame(env))));
+  CHECK(gaifo.discriminator().negatives().size() == 1);
+  TinyTask agent(tiny_sac(), rng);
+  lirf::train_gaifo(env, agent, gaifo, 100, rng);
+  CHECK(gaifo.discriminator().negatives().size() == 101);
+  CHECK(gaifo.discriminator().stats().updates == 50);
+}
+
+// ---- checkpoints -----------------------------------------------------------------------------
+
+TEST_CASE("learners round trip through a checkpoint bit for bit") {
+  TempDir dir("learners");
+  lirf::Rng rng(8);
+  World env;
+  TinyTask agent(tiny_sac(), rng);
+  lirf::ViceConfig vc;
+  vc.classifier.batch_size = 16;
+  TinyVice vice(vc, rng);
+  lirf::train_vice(env, agent, vice, lirf::draw_positives(env, 5, rng), 200, rng);
+  REQUIRE(agent.stats().updates > 0);
+  REQUIRE(vice.classifier().stats().updates > 0);
+  lirf::CheckpointWriter w;
+  lirf::save_learner(w, "task", agent);
+  lirf::save_learner(w, "d", vice.classifier());
+  lirf::save_frames(w, "d/frames", vice.classifier());
+  w.write(dir.path / "l.ckpt");
+
+  lirf::Rng other(99);
+  TinyTask agent2(tiny_sac(), other);
+  TinyVice vice2(vc, other);
+  CHECK(learned_numbers(agent2) != learned_numbers(agent));
+  const lirf::CheckpointReader r(dir.path / "l.ckpt");
+  lirf::load_learner(r, "task", agent2);
+  lirf::load_learner(r, "d", vice2.classifier());
+  lirf::load_frames(r, "d/frames", vice2.classifier());
+  const auto a = learned_numbers(agent), b = learned_numbers(agent2);
+  REQUIRE(a.size() == b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) CHECK((a[i].array() == b[i].array()).all());
+  CHECK(learned_numbers(vice.classifier()) == learned_numbers(vice2.classifier()));
+  CHECK(vice2.classifier().negatives().contents() == vice.classifier().negatives().contents());
+  CHECK(vice2.classifier().positives().contents() == vice.classifier().positives().contents());
+  CHECK(vice2.classifier().stats().updates == vice.classifier().stats().updates);
+  // Same numbers, same behaviour.
+  lirf::Rng r1(5), r2(5);
+  const Vec<12> o = Vec<12>::Constant(0.2f);
+  CHECK(agent.act(o, r1, false) == agent2.act(o, r2, false));
+}
+
+TEST_CASE("states round trip through the StateCodec customisation point") {
+  TempDir dir("states");
+  lirf::Rng rng(1);
+  MiniDoor world;
+  std::vector<MiniDoor::State> doors;
+  for (int i = 0; i < 7; ++i) doors.push_back(MiniDoor::State(rng.uniform(), rng.uniform(-3, 3)));
+  const std::vector<Blob> blobs{{0.1, 0.2f}, {-1e300, 3.5e-38f}};
+  const std::vector<Pair> pairs{{3, 0.25}, {-7, 1e-310}};
+  lirf::CheckpointWriter w;
+  lirf::put_states(w, "doors", doors);
+  lirf::put_states(w, "blobs", blobs);
+  lirf::put_states(w, "pairs", pairs);
+  lirf::put_states(w, "none", std::vector<MiniDoor::State>{});
+  w.write(dir.path / "s.ckpt");
+  const lirf::CheckpointReader r(dir.path / "s.ckpt");
+  CHECK(lirf::get_states<MiniDoor::State>(r, "doors") == doors);
+  const auto b = lirf::get_states<Blob>(r, "blobs");
+  CHECK((b[1].a == blobs[1].a && b[1].b == blobs[1].b && b[0].b == blobs[0].b));
+  const auto p = lirf::get_states<Pair>(r, "pairs");
+  CHECK((p[0].i == 3 && p[1].i == -7 && p[1].x == 1e-310));
+  CHECK(lirf::get_states<MiniDoor::State>(r, "none").empty());
+  CHECK_THROWS_WITH_AS(lirf::get_states<Eigen::Vector3d>(r, "doors"), doctest::Contains("state size"), lirf::Error);
+}
+
+TEST_CASE("bad checkpoints are rejected when loading learners and pipelines") {
+  TempDir dir("bad");
+  lirf::Rng rng(2);
+  TinyTask agent(tiny_sac(), rng);
+  lirf::CheckpointWriter w;
+  lirf::save_learner(w, "task", agent);
+  w.write(dir.path / "task.ckpt");
+  const lirf::CheckpointReader r(dir.path / "task.ckpt");
+  // Another network shape.
+  lirf::Sac<12, 2, lirf::Mlp<12, 8, 4>, lirf::Mlp<14, 8, 1>> smaller(tiny_sac(), rng);
+  CHECK(contains(error_text([&] { lirf::load_learner(r, "task", smaller); }), "shape mismatch"));
+  // Another prefix.
+  CHECK(contains(error_text([&] { lirf::load_learner(r, "probe", agent); }), "no entry named 'probe/actor'"));
+  // A torn file and a flipped byte.
+  const auto path = dir.path / "task.ckpt";
+  std::vector<char> bytes(fs::file_size(path));
+  std::ifstream(path, std::ios::binary).read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  std::ofstream(dir.path / "torn.ckpt", std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size() / 2));
+  bytes[bytes.size() / 2] ^= 0x10;
+  std::ofstream(dir.path / "flipped.ckpt", std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  World env;
+  TinyLirf a(env, tiny_pipeline());
+  CHECK(contains(error_text([&] { a.load(dir.path / "torn.ckpt"); }), "truncated"));
+  CHECK(contains(error_text([&] { a.load(dir.path / "flipped.ckpt"); }), "checksum"));
+  CHECK(contains(error_text([&] { a.load(dir.path / "task.ckpt"); }), "not a LIRF pipeline checkpoint"));
+  CHECK(contains(error_text([&] { a.load(dir.path / "missing.ckpt"); }), "cannot open"));
+  CHECK(a.stages_done() == lirf::Stage::none);
+}
+
+// ---- the pipeline ----------------------------------------------------------------------------
+
+TEST_CASE("pipeline stages run in order and report what they produced") {
+  World env;
+  TinyLirf lirf(env, tiny_pipeline());
+  CHECK(contains(error_text([&] { lirf.run_irf(); }), "needs stage 'negatives'"));
+  lirf.run_vice();
+  CHECK(lirf.stages_done() == lirf::Stage::vice);
+  CHECK(lirf.positives().size() == 12);
+  CHECK(lirf.initial_task_policy().steps() == 240);
+  CHECK(lirf.classifier().negatives().size() == 240);
+  CHECK(lirf.classifier().stats().updates == 60);
+  lirf.run_negatives();
+  CHECK(lirf.negatives().size() == 6);
+  lirf.run_irf();
+  CHECK(lirf.irf_report().episodes == 40);
+  CHECK(lirf.irf_report().positive_episodes == 20);
+  CHECK(lirf.probe_policy().steps() == 120);
+  lirf.run_lirf();
+  CHECK(lirf.stages_done() == lirf::Stage::lirf);
+  CHECK(lirf.lirf_stats().episodes == 30);
+  CHECK(lirf.task_policy().steps() == 240);
+  CHECK(contains(error_text([&] { lirf.run_vice(); }), "needs stage 'none'"));
+}
+
+TEST_CASE("fine tuning starts pi T from pi T0 and from scratch does not") {
+  for (auto start : {lirf::LirfStart::fine_tune, lirf::LirfStart::from_scratch}) {
+    World env;
+    auto cfg = tiny_pipeline();
+    cfg.start = start;
+    cfg.lirf_steps = 0;
+    TinyLirf lirf(env, cfg);
+    lirf.run();
+    const bool same = learned_numbers(lirf.task_policy()) == learned_numbers(lirf.initial_task_policy());
+    CHECK(same == (start == lirf::LirfStart::fine_tune));
+    CHECK(lirf.task_policy().replay().size() == 0);  // VICE's rewards are not carried over
+  }
+}
+
+TEST_CASE("learning code never calls success during VICE negatives IRF and LIRF") {
+  GuardedWorld env;
+  auto cfg = tiny_pipeline(11);
+  lirf::Lirf<GuardedWorld, TinyTask, TinyVice, TinyProbe> lirf(env, cfg);
+  {
+    lirf::testing::ArmedScope armed(env.base());
+    CHECK_NOTHROW(lirf.run());
+  }
+  CHECK(env.base().calls() == 0);
+  CHECK(lirf.stages_done() == lirf::Stage::lirf);
+  // A Manual IRF pipeline never reads it either.
+  using Manual = lirf::testing::ConstantPolicy<Vec<4>, Vec<1>>;
+  lirf::Lirf<GuardedWorld, TinyTask, TinyVice, Manual> manual(env, cfg, Manual{Vec<1>(0.7f)});
+  {
+    lirf::testing::ArmedScope armed(env.base());
+    CHECK_NOTHROW(manual.run());
+  }
+  CHECK(env.base().calls() == 0);
+  // The guard does catch ground truth: evaluation and the GT keeper read it.
+  lirf::Rng rng(1);
+  {
+    lirf::testing::ArmedScope armed(env.base());
+    CHECK_THROWS_AS(lirf::evaluate(env, lirf.task_policy(), 1, rng), lirf::Error);
+  }
+  lirf::evaluate(env, lirf.task_policy(), 3, rng);
+  CHECK(env.base().calls() == 4);
+}
+
+TEST_CASE("same seed gives a bit identical pipeline and another seed does not") {
+  auto run = [](std::uint64_t seed) {
+    World env;
+    auto lirf = std::make_unique<TinyLirf>(env, tiny_pipeline(seed));
+    lirf->run();
+    return std::make_tuple(learned_numbers(lirf->task_policy()), learned_numbers(lirf->probe_policy()),
+                           learned_numbers(lirf->vice().classifier()), lirf->negatives());
+  };
+  const auto a = run(21), b = run(21), c = run(22);
+  CHECK(std::get<0>(a) == std::get<0>(b));
+  CHECK(std::get<1>(a) == std::get<1>(b));
+  CHECK(std::get<2>(a) == std::get<2>(b));
+  CHECK(std::get<3>(a) == std::get<3>(b));
+  CHECK(std::get<0>(a) != std::get<0>(c));
+}
+
+TEST_CASE("a pipeline resumed from any stage checkpoint matches an uninterrupted run") {
+  TempDir dir("resume");
+  World env;
+  TinyLirf full(env, tiny_pipeline(5));
+  full.run();
+  for (auto stop : {lirf::Stage::vice, lirf::Stage::negatives, lirf::Stage::irf}) {
+    const auto path = dir.path / (std::string(lirf::stage_name(stop)) + ".ckpt");
+    {
+      World env1;
+      TinyLirf first(env1, tiny_pipeline(5));
+      while (first.stages_done() != stop) {
+        switch (first.stages_done()) {
+          case lirf::Stage::none: first.run_vice(); break;
+          case lirf::Stage::vice: first.run_negatives(); break;
+          default: first.run_irf(); break;
+        }
+      }
+      first.save(path);
+    }
+    World env2;
+    TinyLirf second(env2, tiny_pipeline(5));
+    second.load(path);
+    CHECK(second.stages_done() == stop);
+    second.run(dir.path / "after.ckpt");
+    CHECK(learned_numbers(second.task_policy()) == learned_numbers(full.task_policy()));
+    CHECK(learned_numbers(second.probe_policy()) == learned_numbers(full.probe_policy()));
+    CHECK(second.positives() == full.positives());
+    CHECK(second.negatives() == full.negatives());
+    CHECK(second.irf_report().positive_episodes == full.irf_report().positive_episodes);
+  }
+  // The final checkpoint restores everything, and a finished pipeline has nothing left to run.
+  World env3;
+  TinyLirf done(env3, tiny_pipeline(5));
+  done.load(dir.path / "after.ckpt");
+  CHECK(done.stages_done() == lirf::Stage::lirf);
+  CHECK(learned_numbers(done.task_policy()) == learned_numbers(full.task_policy()));
+  CHECK(learned_numbers(done.initial_task_policy()) == learned_numbers(full.initial_task_policy()));
+  CHECK(done.lirf_stats().mean_d_star == full.lirf_stats().mean_d_star);
+  done.run();
+  CHECK(learned_numbers(done.task_policy()) == learned_numbers(full.task_policy()));
+}
