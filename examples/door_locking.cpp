@@ -61,7 +61,7 @@ lirf::LirfPipelineConfig config(const Options& o) {
   c.positives = 110;  // the paper's door used 110 actionable positives
   c.vice_steps = scaled(60'000, o.scale);
   c.negatives = 200;
-  c.irf_steps = scaled(20'000, o.scale);
+  c.irf_steps = scaled(40'000, o.scale);  // the hand needs ~10 steps to reach the pull handle
   c.lirf_steps = scaled(60'000, o.scale);
   c.start = lirf::LirfStart::fine_tune;
   c.task_sac.buffer_size = std::max(c.vice_steps, c.lirf_steps);

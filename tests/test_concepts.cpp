@@ -100,6 +100,8 @@ TEST_CASE("History stacks the last H observations newest first and refills on re
   o = env.restore(Coin::State(1, 1, 1));
   CHECK(o == lirf::Vec<6>(1, 1, 1, 1, 1, 1));
   CHECK(env.success());
+  env.step(lirf::Vec<1>(2));
+  CHECK(env.refresh() == lirf::Vec<6>(3, 2, 3, 2, 3, 2));
   auto probe = env.probe();
   static_assert(std::same_as<decltype(probe)::Observation, lirf::Vec<3>>);
   CHECK(probe.reset(rng) == lirf::Vec<3>(1, 1, 1));

@@ -76,7 +76,11 @@ class Verifier {
     requires PolicyFor<TaskPolicy, Env>
   void perform(Env& env, Rng& rng) {
     if constexpr (requires { pi_t_.begin_episode(); }) pi_t_.begin_episode();
-    auto obs = env.observe();
+    // The probe moved the world through its own view; a history wrapper restarts from now.
+    auto obs = [&] {
+      if constexpr (requires { env.refresh(); }) return env.refresh();
+      else return env.observe();
+    }();
     for (int t = 0; t < Env::horizon; ++t) {
       const auto s = env.step(pi_t_.act(obs, rng, cfg_.deterministic));
       obs = s.observation;
