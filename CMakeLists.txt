@@ -3,6 +3,7 @@ project(lirf VERSION 0.1.0 LANGUAGES CXX
         DESCRIPTION "Header-only C++20 library for interactive reward learning (LIRF, CoRL 2022)")
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)  # before any target uses CMAKE_INSTALL_INCLUDEDIR
 
 # Tests, examples and benchmarks are ours: build them only when lirf is the top-level project.
 set(_lirf_top OFF)
@@ -31,7 +32,6 @@ target_include_directories(lirf INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
 # ---- lirf::envs: the bundled Bullet worlds --------------------------------------------------
-include(GNUInstallDirs)
 if(LIRF_WITH_BULLET)
   include(lirfBullet)
   lirf_find_bullet(${LIRF_BULLET_DOUBLE})
