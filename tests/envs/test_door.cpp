@@ -315,7 +315,8 @@ TEST_CASE("probe reset moves only the robot") {
   CHECK(after.locked == before.locked);
   CHECK(after.grasp == DoorGrasp::none);
   CHECK(o[6] == 0);
-  CHECK(std::abs(o[1] - Scalar(DoorLock::hand_start[1])) <= Scalar(DoorLock::hand_jitter));
+  // The probe's hand starts within grasp reach of the pull handle.
+  CHECK((o.head<3>() - world.handle_position()).norm() < Scalar(DoorLock::reach));
   // The probe sees the handle, the task sees the knob.
   CHECK(o.segment<3>(12).isApprox(world.handle_position()));
   CHECK(world.observe().segment<3>(12).isApprox(world.knob_position()));

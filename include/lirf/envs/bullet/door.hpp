@@ -542,11 +542,14 @@ class Door : public DoorSpec {
     return o;
   }
 
-  // The robot goes back to its start pose (slightly jittered), releasing any grasp; the door,
-  // its motion and the latch stay as they are.
+  // The probe's robot starts just in front of the pull handle (slightly jittered, within grasp
+  // reach), releasing any grasp; the door, its motion and the latch stay as they are. Starting
+  // at the handle keeps the IRF's exploration short: what it must learn is to grip and pull.
   void reset_robot(Rng& rng) {
     State s = state();
-    const btVector3 start = jittered_start(rng);
+    btVector3 start = handle_point() + btVector3(btScalar(rng.uniform(-0.01, 0.01)), btScalar(-0.02),
+                                                 btScalar(rng.uniform(-0.01, 0.01)));
+    for (int i = 0; i < 3; ++i) start[i] = std::clamp(start[i], work_lo[i], work_hi[i]);
     s.hand = bullet::at_rest(btTransform(btMatrix3x3::getIdentity(), start));
     s.grasp = DoorGrasp::none;
     s.grasp_pivot = {};
