@@ -21,30 +21,12 @@
 #include "lirf/io/checkpoint.hpp"
 #include "lirf/io/csv.hpp"
 #include "lirf/io/progress.hpp"
+#include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using Shape = std::pair<Eigen::Index, Eigen::Index>;
 
 namespace {
-
-// A fresh directory per test case, removed afterwards.
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& tag) {
-    path = fs::temp_directory_path() / ("lirf_test_io_" + tag + "_" + std::to_string(::getpid()));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::set<std::string> listing() const {
-    std::set<std::string> names;
-    for (const auto& e : fs::directory_iterator(path)) names.insert(e.path().filename().string());
-    return names;
-  }
-};
 
 std::string error_text(const auto& f) {
   try {
@@ -130,7 +112,7 @@ std::vector<unsigned char> reseal(std::vector<unsigned char> b) {
 // ---- checkpoints ------------------------------------------------------------------------------
 
 TEST_CASE("checkpoint round trip is bit exact for every entry kind") {
-  TempDir dir("roundtrip");
+  TempDir dir("io_roundtrip");
   const float qnan_payload = std::bit_cast<float>(0x7fc01234u);
   lirf::Mat<3, 4> fixed = lirf::Mat<3, 4>::Random();
   fixed(0, 0) = -0.0f;
@@ -221,7 +203,7 @@ TEST_CASE("checkpoint writer rejects duplicate and invalid names without changin
 }
 
 TEST_CASE("checkpoint of another format version is rejected naming both versions") {
-  TempDir dir("version");
+  TempDir dir("io_version");
   auto bytes = small_checkpoint().bytes();
   bytes[8] = 2;  // version 2, with a checksum that matches, as a future writer would make it
   const fs::path file = dir.path / "v2.ckpt";
@@ -234,7 +216,7 @@ TEST_CASE("checkpoint of another format version is rejected naming both versions
 }
 
 TEST_CASE("checkpoint with a flipped byte fails the checksum") {
-  TempDir dir("checksum");
+  TempDir dir("io_checksum");
   const auto good = small_checkpoint().bytes();
   const fs::path file = dir.path / "flip.ckpt";
   for (std::size_t at : {std::size_t{24}, std::size_t{40}, good.size() / 2, good.size() - 9, good.size() - 1}) {
@@ -256,7 +238,7 @@ TEST_CASE("checkpoint with a flipped byte fails the checksum") {
 }
 
 TEST_CASE("truncated checkpoint is an error at every offset") {
-  TempDir dir("truncated");
+  TempDir dir("io_truncated");
   const auto good = small_checkpoint().bytes();
   for (std::size_t n = 0; n < good.size(); ++n) {
     const std::vector<unsigned char> cut(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(n));
@@ -383,7 +365,7 @@ TEST_CASE("get_into fills an existing parameter buffer in place") {
 }
 
 TEST_CASE("missing checkpoint file or a directory is an error naming the path") {
-  TempDir dir("missing");
+  TempDir dir("io_missing");
   const fs::path file = dir.path / "nope.ckpt";
   const std::string msg = error_text([&] { lirf::CheckpointReader r(file); });
   CHECK(contains(msg, file.string()));
@@ -392,7 +374,7 @@ TEST_CASE("missing checkpoint file or a directory is an error naming the path") 
 }
 
 TEST_CASE("checkpoint write into a missing directory fails and leaves no file") {
-  TempDir dir("nodir");
+  TempDir dir("io_nodir");
   const fs::path file = dir.path / "absent" / "stage1.ckpt";
   const std::string msg = error_text([&] { small_checkpoint().write(file); });
   CHECK(contains(msg, file.string()));
@@ -402,7 +384,7 @@ TEST_CASE("checkpoint write into a missing directory fails and leaves no file") 
 }
 
 TEST_CASE("checkpoint write over a directory fails and leaves it and no temporary") {
-  TempDir dir("overdir");
+  TempDir dir("io_overdir");
   const fs::path target = dir.path / "stage.ckpt";
   fs::create_directories(target);
   write_bytes(target / "keep.txt", {'h', 'i'});
@@ -414,7 +396,7 @@ TEST_CASE("checkpoint write over a directory fails and leaves it and no temporar
 }
 
 TEST_CASE("a checkpoint write that fails midway keeps the old checkpoint") {
-  TempDir dir("midway");
+  TempDir dir("io_midway");
   const fs::path file = dir.path / "stage2.ckpt";
   lirf::CheckpointWriter old_w;
   old_w.put("actor", lirf::Vec<3>(1, 2, 3));
@@ -455,7 +437,7 @@ TEST_CASE("a checkpoint write that fails midway keeps the old checkpoint") {
 }
 
 TEST_CASE("a refused put before writing keeps the old checkpoint") {
-  TempDir dir("refused");
+  TempDir dir("io_refused");
   const fs::path file = dir.path / "s.ckpt";
   small_checkpoint().write(file);
   const auto before = read_bytes(file);
@@ -472,7 +454,7 @@ TEST_CASE("a refused put before writing keeps the old checkpoint") {
 // ---- CSV ----------------------------------------------------------------------------------------
 
 TEST_CASE("CSV writer writes the header and round trip numbers and flushes every row") {
-  TempDir dir("csv");
+  TempDir dir("io_csv");
   const fs::path file = dir.path / "logs" / "run1" / "curve.csv";  // parents are created
   lirf::CsvWriter csv(file, {"step", "return", "success", "lr"});
   CHECK(read_text(file) == "step,return,success,lr\n");
@@ -492,7 +474,7 @@ TEST_CASE("CSV writer writes the header and round trip numbers and flushes every
 }
 
 TEST_CASE("CSV column count mismatch is an error and keeps the written lines") {
-  TempDir dir("csvcount");
+  TempDir dir("io_csvcount");
   const fs::path file = dir.path / "c.csv";
   lirf::CsvWriter csv(file, {"a", "b", "c"});
   csv.row(1, 2, 3);
@@ -510,7 +492,7 @@ TEST_CASE("CSV column count mismatch is an error and keeps the written lines") {
 }
 
 TEST_CASE("CSV header quotes names that need it and bad paths are errors naming them") {
-  TempDir dir("csvpath");
+  TempDir dir("io_csvpath");
   {
     lirf::CsvWriter csv(dir.path / "q.csv", {"plain", "with,comma", "say \"hi\""});
     CHECK(csv.columns() == 3);

@@ -17,18 +17,8 @@
 #include "lirf/envs/pendulum.hpp"
 #include "lirf/reward/all.hpp"
 #include "lirf/testing.hpp"
-
-// Counts heap allocations so a test can prove the per-step paths do not allocate. (GCC sees
-// through the replacement and flags malloc/free against new/delete; they do match here.)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-namespace { std::atomic<long> g_allocations{0}; }
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "support/allocation_counter.hpp"
+#include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using lirf::Scalar;
@@ -81,19 +71,6 @@ lirf::LirfPipelineConfig tiny_pipeline(std::uint64_t seed = 7) {
   c.vice.train_every = 4;
   return c;
 }
-
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& tag) {
-    path = fs::temp_directory_path() / ("lirf_test_reward_" + tag + "_" + std::to_string(::getpid()));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
 
 std::string error_text(const auto& f) {
   try {
@@ -387,12 +364,12 @@ TEST_CASE("VICE reward and classifier updates do not allocate once sized") {
   env.reset(rng);
   auto s = env.step(Vec<2>(0.5f, 0.2f));
   vice.reward(env, s, 1, false);  // sizes the network caches
-  const long before = g_allocations.load();
+  const long before = heap_allocations();
   for (int t = 2; t < 30; ++t) {
     s = env.step(Vec<2>(0.1f, -0.3f));
     vice.reward(env, s, t, false);
   }
-  CHECK(g_allocations.load() - before == 0);
+  CHECK(heap_allocations() - before == 0);
   CHECK(vice.classifier().stats().updates == 29);
 }
 
@@ -554,9 +531,9 @@ TEST_CASE("IRF and LIRF rewards do not allocate once sized") {
     }
   };
   run();
-  const long before = g_allocations.load();
+  const long before = heap_allocations();
   for (int i = 0; i < 10; ++i) run();
-  CHECK(g_allocations.load() - before == 0);
+  CHECK(heap_allocations() - before == 0);
 }
 
 namespace {
@@ -677,7 +654,7 @@ TEST_CASE("GAIfO judges frame pairs of the expert against the policy") {
 // ---- checkpoints -----------------------------------------------------------------------------
 
 TEST_CASE("learners round trip through a checkpoint bit for bit") {
-  TempDir dir("learners");
+  TempDir dir("reward_learners");
   lirf::Rng rng(8);
   World env;
   TinyTask agent(tiny_sac(), rng);
@@ -715,7 +692,7 @@ TEST_CASE("learners round trip through a checkpoint bit for bit") {
 }
 
 TEST_CASE("states round trip through the StateCodec customisation point") {
-  TempDir dir("states");
+  TempDir dir("reward_states");
   lirf::Rng rng(1);
   MiniDoor world;
   std::vector<MiniDoor::State> doors;
@@ -739,7 +716,7 @@ TEST_CASE("states round trip through the StateCodec customisation point") {
 }
 
 TEST_CASE("bad checkpoints are rejected when loading learners and pipelines") {
-  TempDir dir("bad");
+  TempDir dir("reward_bad");
   lirf::Rng rng(2);
   TinyTask agent(tiny_sac(), rng);
   lirf::CheckpointWriter w;
@@ -851,7 +828,7 @@ TEST_CASE("same seed gives a bit identical pipeline and another seed does not") 
 }
 
 TEST_CASE("a pipeline resumed from any stage checkpoint matches an uninterrupted run") {
-  TempDir dir("resume");
+  TempDir dir("reward_resume");
   World env;
   TinyLirf full(env, tiny_pipeline(5));
   full.run();

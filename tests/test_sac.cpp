@@ -4,21 +4,13 @@
 #include <cmath>
 #include <cstdlib>
 #include <new>
+#include <vector>
 
 #include "lirf/envs/pendulum.hpp"
 #include "lirf/rl/evaluate.hpp"
 #include "lirf/rl/loop.hpp"
 #include "lirf/rl/sac.hpp"
-
-// Counts heap allocations so a test can prove the update does not allocate.
-namespace { std::atomic<long> g_allocations{0}; }
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "support/allocation_counter.hpp"
 
 namespace {
 
@@ -151,9 +143,10 @@ TEST_CASE("Sac update does not allocate once its buffers exist") {
     sac.observe(o, lirf::Vec<2>::Random(), 0.5f, o, i % 50 == 0);
   }
   sac.update(rng);  // sizes every buffer
-  const long before = g_allocations.load();
+  const long before = heap_allocations();
   for (int i = 0; i < 5; ++i) sac.update(rng);
-  const long during = g_allocations.load() - before;
+  const long during = heap_allocations() - before;
+  { std::vector<int> probe(100); CHECK(heap_allocations() > before); }  // the counter is live
   CHECK(during == 0);
   CHECK(sac.stats().updates == 6);
 }
