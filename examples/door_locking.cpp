@@ -2,11 +2,12 @@
 //   1. VICE: a single-frame classifier D and a first task policy pi_T^0 from 110 locked doors
 //   2. negatives: the final states of pi_T^0's rollouts
 //   3. IRF: a probe policy pi_R that pulls the door so that D(o*) tells locked from not
-//   4. LIRF: the task policy fine-tuned against D(o_t) + lambda D(o*) at the last step
-// then evaluates VICE, LIRF, LIRF+Verify (and the GT-state baseline) over 100 episodes each.
+//   4. LIRF: the task policy trained (from scratch) against D(o_t) + lambda D(o*) at the last step
+// then evaluates VICE, LIRF, LIRF+Verify (and, with --gt, the GT-state baseline) over 100 episodes.
 // A checkpoint is written after every stage; a second run resumes after the last finished one.
 //
-//   door_locking [--seed N] [--out DIR] [--fresh] [--no-gt] [--scale F]
+//   door_locking [--seed N] [--out DIR] [--fresh] [--gt] [--scale F]
+//   --gt also trains the GT-state baseline (the same task budget again, ~+60% time).
 //   --scale multiplies every training budget (0.1 for a smoke run).
 #include <chrono>
 #include <cmath>
@@ -24,13 +25,13 @@
 
 namespace {
 
-using World = lirf::History<lirf::envs::DoorLock, 4>;  // the task and probe policies see 4 frames
+using World = lirf::History<lirf::envs::DoorLock, 2>;  // the task and probe policies see 2 frames
 using Pipeline = lirf::Lirf<World>;
 
 struct Options {
   std::uint64_t seed = 1;
   std::filesystem::path out = "door_locking_out";
-  bool fresh = false, gt = true;
+  bool fresh = false, gt = false;
   double scale = 1.0;
 };
 
@@ -45,7 +46,7 @@ Options parse(int argc, char** argv) {
     if (a == "--seed") o.seed = std::stoull(value());
     else if (a == "--out") o.out = value();
     else if (a == "--fresh") o.fresh = true;
-    else if (a == "--no-gt") o.gt = false;
+    else if (a == "--gt") o.gt = true;
     else if (a == "--scale") o.scale = std::stod(value());
     else throw lirf::Error("door_locking", "unknown option", a);
   }
@@ -61,9 +62,10 @@ lirf::LirfPipelineConfig config(const Options& o) {
   c.positives = 110;  // the paper's door used 110 actionable positives
   c.vice_steps = scaled(60'000, o.scale);
   c.negatives = 200;
-  c.irf_steps = scaled(40'000, o.scale);  // the hand needs ~10 steps to reach the pull handle
-  c.lirf_steps = scaled(60'000, o.scale);
-  c.start = lirf::LirfStart::fine_tune;
+  c.deterministic_negatives = true;  // N is what pi_T^0 does: VICE closes the door, so N holds closed, unlocked doors
+  c.irf_steps = scaled(40'000, o.scale);  // 800 probe episodes
+  c.lirf_steps = scaled(300'000, o.scale);
+  c.start = lirf::LirfStart::from_scratch;  // measured better here than fine-tuning pi_T^0 (README)
   c.task_sac.buffer_size = std::max(c.vice_steps, c.lirf_steps);
   c.task_sac.learning_starts = 1000;
   c.probe_sac.buffer_size = c.irf_steps;
@@ -122,7 +124,8 @@ int main(int argc, char** argv) try {
                                             episodes, eval_rng);
   // IRF accuracy on fresh examples: new locked doors and new pi_T^0 outcomes, balanced.
   auto examples = lirf::draw_positives(eval_world, episodes, eval_rng);
-  const auto fresh_negatives = lirf::collect_negatives(eval_world, lirf.initial_task_policy(), episodes, eval_rng);
+  const auto fresh_negatives =
+      lirf::collect_negatives(eval_world, lirf.initial_task_policy(), episodes, eval_rng, cfg.deterministic_negatives);
   examples.insert(examples.end(), fresh_negatives.begin(), fresh_negatives.end());
   const auto irf = lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, eval_rng);
   const auto passive = lirf::evaluate_single_frame(eval_world, lirf.classifier(), examples);

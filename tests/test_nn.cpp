@@ -1,6 +1,8 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include <algorithm>
 
@@ -171,4 +173,128 @@ TEST_CASE("DeepSets backward matches central finite differences") {
       const double fd = (sets_loss(net, xp, c) - sets_loss(net, xm, c)) / (2.0 * h);
       CHECK(std::abs(fd - dx(i, j)) <= 2e-3 + 1e-2 * std::abs(fd));
     }
+}
+
+namespace {
+// Layer sizes that take Mlp's packed-free product paths (lirf/nn/gemm.hpp) with every kind of
+// remainder: 80 rows = a full block of row packets plus one, 48 = a partial block, 16-wide
+// input (dx through the kernel), a 1-row and a 3-row output (the narrow paths), and a batch
+// of 13 = two column tiles and a tail.
+using Wide = lirf::Mlp<16, 80, 48, 1>;
+using Narrow = lirf::Mlp<5, 32, 48, 3>;
+
+// The forward pass written out in double with plain Eigen, on a flat parameter vector.
+template <class Net>
+Eigen::MatrixXd reference_forward(const Eigen::VectorXd& params, const Eigen::MatrixXd& x) {
+  Eigen::MatrixXd a = x;
+  for (int l = 0; l < Net::num_layers; ++l) {
+    const Eigen::Map<const Eigen::MatrixXd> w(params.data() + Net::weight_offset(l), Net::dims[l + 1], Net::dims[l]);
+    const Eigen::Map<const Eigen::VectorXd> b(params.data() + Net::bias_offset(l), Net::dims[l + 1]);
+    a = (w * a).colwise() + b;
+    if (l + 1 < Net::num_layers) a = a.cwiseMax(0.0);
+  }
+  return a;
+}
+
+// Forward against the double reference; gradients against its central finite differences
+// (in double, with a step small enough that no ReLU kink is crossed).
+template <class Net> void check_against_reference(std::uint64_t seed) {
+  lirf::Rng rng(seed);
+  Net net(rng);
+  const lirf::Matrix x = lirf::Matrix::Random(Net::in_dim, 13);
+  const lirf::Matrix c = lirf::Matrix::Random(Net::out_dim, 13);
+  typename Net::Cache cache;
+  const lirf::Matrix y = net.forward(x, cache);
+  lirf::Vector grad = lirf::Vector::Zero(Net::num_params);
+  lirf::Matrix dx;
+  net.backward(x, cache, c, &grad, &dx);
+  const Eigen::VectorXd p0 = net.params().template cast<double>();
+  const Eigen::MatrixXd x0 = x.cast<double>(), cd = c.cast<double>();
+  CHECK((y.cast<double>() - reference_forward<Net>(p0, x0)).cwiseAbs().maxCoeff() < 1e-5);
+  auto loss = [&](const Eigen::VectorXd& p, const Eigen::MatrixXd& in) {
+    return (reference_forward<Net>(p, in).array() * cd.array()).sum();
+  };
+  const double h = 1e-6;
+  int bad = 0;
+  for (Eigen::Index i = 0; i < Net::num_params; ++i) {
+    Eigen::VectorXd pp = p0, pm = p0;
+    pp[i] += h;
+    pm[i] -= h;
+    const double fd = (loss(pp, x0) - loss(pm, x0)) / (2 * h);
+    if (std::abs(fd - grad[i]) > 1e-4 + 1e-4 * std::abs(fd)) ++bad;
+  }
+  for (Eigen::Index j = 0; j < x.cols(); ++j)
+    for (Eigen::Index i = 0; i < x.rows(); ++i) {
+      Eigen::MatrixXd xp = x0, xm = x0;
+      xp(i, j) += h;
+      xm(i, j) -= h;
+      const double fd = (loss(p0, xp) - loss(p0, xm)) / (2 * h);
+      if (std::abs(fd - dx(i, j)) > 1e-4 + 1e-4 * std::abs(fd)) ++bad;
+    }
+  CHECK(bad == 0);
+  // Gradients accumulate.
+  lirf::Vector twice = grad;
+  net.backward(x, cache, c, &twice, nullptr);
+  CHECK((twice - 2 * grad).cwiseAbs().maxCoeff() < 1e-5f);
+}
+}  // namespace
+
+TEST_CASE("Mlp layers on the packed-free product paths match a double reference and finite differences") {
+  check_against_reference<Wide>(31);
+  check_against_reference<Narrow>(32);
+}
+
+TEST_CASE("Mlp backward on chosen columns and on the input tail matches the full backward") {
+  lirf::Rng rng(33);
+  Wide net(rng);
+  const lirf::Matrix x = lirf::Matrix::Random(16, 13);
+  const lirf::Matrix dy = lirf::Matrix::Random(1, 13);
+  const int cols[] = {0, 2, 3, 7, 12, 5, 9};  // unsorted: Sac's routing does not sort
+  const int n = 7;
+  // The full backward with zero gradient outside the chosen columns.
+  lirf::Matrix masked = lirf::Matrix::Zero(1, 13);
+  for (int i = 0; i < n; ++i) masked(0, cols[i]) = dy(0, cols[i]);
+  Wide::Cache cache;
+  net.forward(x, cache);
+  lirf::Matrix dx_full, dx_tail;
+  net.backward(x, cache, masked, nullptr, &dx_full);
+  Wide::backward_with<3>(net.params().data(), x, cache, masked, nullptr, &dx_tail);
+  REQUIRE(dx_tail.rows() == 3);
+  CHECK((dx_tail - dx_full.bottomRows(3)).cwiseAbs().maxCoeff() < 1e-6f);
+  Wide::Cache work;
+  lirf::Matrix dx_cols = lirf::Matrix::Constant(3, 13, 7.0f);
+  net.backward_columns<3>(x, cache, dy, cols, n, work, dx_cols);
+  const int first[] = {4};  // a second call with fewer columns reuses the buffers
+  net.backward_columns<3>(x, cache, dy, first, 1, work, dx_cols);
+  for (int i = 0; i < n; ++i)
+    CHECK((dx_cols.col(cols[i]) - dx_full.col(cols[i]).tail<3>()).cwiseAbs().maxCoeff() < 1e-6f);
+  CHECK(dx_cols(0, 1) == 7.0f);  // other columns untouched
+  CHECK(dx_cols.col(4) != dx_cols.col(6));
+  CHECK(work.in.cols() == 13);
+  lirf::Matrix wrong(3, 12);
+  CHECK_THROWS_AS(net.backward_columns<3>(x, cache, dy, cols, n, work, wrong), lirf::Error);
+}
+
+TEST_CASE("Adam follows the PyTorch formula element by element including the scalar tail") {
+  for (double wd : {0.0, 0.01}) {
+    const int n = 37;  // not a multiple of any SIMD width
+    lirf::Rng rng(34);
+    lirf::Vector p(n), g(n);
+    for (int i = 0; i < n; ++i) p[i] = float(rng.normal());
+    Eigen::VectorXd rp = p.cast<double>(), m = Eigen::VectorXd::Zero(n), v = Eigen::VectorXd::Zero(n);
+    lirf::Adam opt(n, {.lr = 1e-2, .weight_decay = wd});
+    for (int t = 1; t <= 5; ++t) {
+      for (int i = 0; i < n; ++i) g[i] = float(rng.normal());
+      opt.step(p, g);
+      const Eigen::VectorXd gd = g.cast<double>() + wd * rp;
+      m = 0.9 * m + 0.1 * gd;
+      v = 0.999 * v + 0.001 * gd.cwiseProduct(gd);
+      const double c1 = 1 - std::pow(0.9, t), c2 = 1 - std::pow(0.999, t);
+      rp.array() -= 1e-2 / c1 * m.array() / (v.array().sqrt() / std::sqrt(c2) + 1e-8);
+    }
+    CHECK((p.cast<double>() - rp).cwiseAbs().maxCoeff() < 1e-5);
+  }
+  lirf::Adam opt(4, {});
+  lirf::Vector p = lirf::Vector::Zero(3), g = lirf::Vector::Zero(3);
+  CHECK_THROWS_AS(opt.step(p, g), lirf::Error);
 }

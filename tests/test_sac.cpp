@@ -1,3 +1,12 @@
+// Eigen's own heap allocations bypass operator new (it calls malloc), so the no-allocation test
+// also forbids them through Eigen's runtime switch; its assertion throws here, in every build type.
+#include <stdexcept>
+#define EIGEN_RUNTIME_NO_MALLOC
+#define eigen_assert(x) \
+  do {                  \
+    if (!(x)) throw std::logic_error("Eigen assertion failed: " #x); \
+  } while (false)
+
 #include <doctest/doctest.h>
 
 #include <atomic>
@@ -64,6 +73,26 @@ TEST_CASE("squashed Gaussian log-prob matches the change-of-variables formula") 
   CHECK(std::isfinite(g.log_prob()(0, 0)));
   g.sample(head, rng);
   CHECK(g.log_prob().allFinite());
+}
+
+TEST_CASE("one-dimensional squashed Gaussian log-prob is accurate into saturation") {
+  // The A = 1 case takes its own (unreduced) path; u runs to +-9, where 1 - tanh^2 ~ 6e-8.
+  const int n = 181;
+  lirf::Matrix head(2, n), eps(1, n);
+  lirf::Rng rng(5);
+  for (int j = 0; j < n; ++j) {
+    head(0, j) = -9.0f + 0.1f * float(j);
+    head(1, j) = float(rng.uniform(-3, 1));
+    eps(0, j) = float(0.3 * rng.normal());
+  }
+  lirf::SquashedGaussian<1> g;
+  g.sample_with(head, eps);
+  for (int j = 0; j < n; ++j) {
+    const double log_std = head(1, j), u = head(0, j) + std::exp(log_std) * double(eps(0, j));
+    const double t = std::tanh(u);
+    const double ref = -0.5 * double(eps(0, j)) * eps(0, j) - log_std - 0.5 * std::log(2 * M_PI) - std::log(1 - t * t);
+    CHECK_MESSAGE(std::abs(g.log_prob()(0, j) - ref) <= 1e-4 + 1e-5 * std::abs(ref), "column " << j << " u " << u);
+  }
 }
 
 TEST_CASE("squashed Gaussian backward matches finite differences") {
@@ -143,9 +172,18 @@ TEST_CASE("Sac update does not allocate once its buffers exist") {
     sac.observe(o, lirf::Vec<2>::Random(), 0.5f, o, i % 50 == 0);
   }
   sac.update(rng);  // sizes every buffer
+  Eigen::internal::set_is_malloc_allowed(false);
+  CHECK_THROWS_AS(lirf::Matrix(64, 64), std::logic_error);  // the switch is live
   const long before = heap_allocations();
-  for (int i = 0; i < 5; ++i) sac.update(rng);
+  bool eigen_allocated = false;
+  try {
+    for (int i = 0; i < 5; ++i) sac.update(rng);
+  } catch (const std::logic_error&) {
+    eigen_allocated = true;
+  }
   const long during = heap_allocations() - before;
+  Eigen::internal::set_is_malloc_allowed(true);
+  CHECK_FALSE(eigen_allocated);
   { std::vector<int> probe(100); CHECK(heap_allocations() > before); }  // the counter is live
   CHECK(during == 0);
   CHECK(sac.stats().updates == 6);

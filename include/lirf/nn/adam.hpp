@@ -6,6 +6,7 @@
 
 #include "lirf/core/error.hpp"
 #include "lirf/core/types.hpp"
+#include "lirf/nn/gemm.hpp"
 
 namespace lirf {
 
@@ -35,20 +36,38 @@ class Adam {
 
   // One step on `params` given the gradient `grad` of the loss.
   void step(Vector& params, const Vector& grad) {
+    if (params.size() != m_.size() || grad.size() != m_.size())
+      throw Error("Adam::step", "parameter or gradient size differs from the optimiser's", to_text(grad.size()));
     ++t_;
     const auto b1 = static_cast<Scalar>(cfg_.beta1), b2 = static_cast<Scalar>(cfg_.beta2);
-    if (cfg_.weight_decay > 0) {
-      const auto wd = static_cast<Scalar>(cfg_.weight_decay);
-      m_.array() = b1 * m_.array() + (1 - b1) * (grad.array() + wd * params.array());
-      v_.array() = b2 * v_.array() + (1 - b2) * (grad.array() + wd * params.array()).square();
-    } else {
-      m_.array() = b1 * m_.array() + (1 - b1) * grad.array();
-      v_.array() = b2 * v_.array() + (1 - b2) * grad.array().square();
-    }
+    const auto c1 = 1 - b1, c2 = 1 - b2;
+    const auto wd = static_cast<Scalar>(cfg_.weight_decay);
     const auto step_size = static_cast<Scalar>(cfg_.lr / (1.0 - std::pow(cfg_.beta1, double(t_))));
-    const auto root_c2 = static_cast<Scalar>(std::sqrt(1.0 - std::pow(cfg_.beta2, double(t_))));
+    const auto inv_root_c2 = static_cast<Scalar>(1.0 / std::sqrt(1.0 - std::pow(cfg_.beta2, double(t_))));
     const auto eps = static_cast<Scalar>(cfg_.eps);
-    params.array() -= step_size * m_.array() / (v_.array().sqrt() / root_c2 + eps);
+    Scalar* p = params.data();
+    Scalar* m = m_.data();
+    Scalar* v = v_.data();
+    const Scalar* g = grad.data();
+    const Eigen::Index n = m_.size();
+    // One pass over the four vectors (Eigen expressions would make three), in SIMD packets
+    // and then a scalar tail. (A plain loop does not vectorise: std::sqrt may set errno.)
+    namespace ei = Eigen::internal;
+    using P = gemm::Packet;
+    constexpr int w = gemm::width;
+    Eigen::Index i = 0;
+    for (; i + w <= n; i += w) {
+      P gi = ei::ploadu<P>(g + i);
+      if (cfg_.weight_decay > 0) gi = ei::pmadd(ei::pset1<P>(wd), ei::ploadu<P>(p + i), gi);
+      P mi = ei::ploadu<P>(m + i), vi = ei::ploadu<P>(v + i), pi = ei::ploadu<P>(p + i);
+      update(pi, mi, vi, gi, b1, c1, b2, c2, step_size, inv_root_c2, eps);
+      ei::pstoreu(p + i, pi); ei::pstoreu(m + i, mi); ei::pstoreu(v + i, vi);
+    }
+    for (; i < n; ++i) {
+      Scalar gi = g[i];
+      if (cfg_.weight_decay > 0) gi = ei::pmadd(wd, p[i], gi);
+      update(p[i], m[i], v[i], gi, b1, c1, b2, c2, step_size, inv_root_c2, eps);
+    }
   }
 
   const AdamConfig& config() const { return cfg_; }
@@ -65,6 +84,17 @@ class Adam {
   }
 
  private:
+  template <class P>
+  static void update(P& p, P& m, P& v, const P& g, Scalar b1, Scalar c1, Scalar b2, Scalar c2,
+                     Scalar step_size, Scalar inv_root_c2, Scalar eps) {
+    namespace ei = Eigen::internal;
+    const auto k = [](Scalar x) { return ei::pset1<P>(x); };
+    m = ei::padd(ei::pmul(k(b1), m), ei::pmul(k(c1), g));
+    v = ei::padd(ei::pmul(k(b2), v), ei::pmul(k(c2), ei::pmul(g, g)));
+    const P denom = ei::padd(ei::pmul(ei::psqrt(v), k(inv_root_c2)), k(eps));
+    p = ei::psub(p, ei::pdiv(ei::pmul(k(step_size), m), denom));
+  }
+
   AdamConfig cfg_;
   Vector m_, v_;
   std::int64_t t_ = 0;

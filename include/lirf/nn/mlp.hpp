@@ -6,6 +6,7 @@
 #include <array>
 
 #include "lirf/core/error.hpp"
+#include "lirf/nn/gemm.hpp"
 #include "lirf/nn/init.hpp"
 #include "lirf/nn/network.hpp"
 
@@ -35,6 +36,8 @@ class Mlp {
   struct Cache {
     std::array<Matrix, num_layers> out;    // layer outputs (after ReLU for hidden layers)
     std::array<Matrix, num_layers> delta;  // dL/d(hidden output), scratch for backward
+    std::array<Matrix, num_layers> wt;     // scratch for transposed weights
+    Matrix in, dy, dx;                     // scratch for backward_columns
   };
 
   Mlp() : params_(Vector::Zero(num_params)) {}
@@ -71,11 +74,39 @@ class Mlp {
     forward_layer<0>(params, x, c);
     return c.out[num_layers - 1];
   }
+  // DxRows < In: *dx receives only the gradient of the last DxRows inputs (e.g. the action
+  // part of a critic's input), which skips the rest of the first layer's transposed product.
+  template <int DxRows = In>
+    requires(DxRows > 0 && DxRows <= In)
   static void backward_with(const Scalar* params, const Matrix& x, Cache& c, const Matrix& dy,
                             Scalar* grad, Matrix* dx) {
     if (dy.rows() != out_dim || dy.cols() != x.cols() || c.out[num_layers - 1].cols() != x.cols())
       throw Error("Mlp::backward", "dy must be out_dim x batch of the last forward", to_text(dy.rows()) + "x" + to_text(dy.cols()));
-    backward_layer<num_layers - 1>(params, x, c, dy, grad, dx);
+    if (dx != nullptr) dx->resize(DxRows, x.cols());
+    backward_layer<num_layers - 1, DxRows>(params, x.data(), x.cols(), c, dy.data(), grad,
+                                           dx != nullptr ? dx->data() : nullptr);
+  }
+
+  // Backward for just the samples cols[0..n) (each < x.cols()) of the last forward (x, c), as if
+  // dy were zero for the others, without parameter gradients: column cols[i] of dx (DxRows x
+  // x.cols(), other columns untouched) gets dL/d(last DxRows inputs) of that sample. SAC routes
+  // each sample's dQ/da through the one critic that gave the min this way. `work` holds the
+  // gathered batch; its buffers keep the full batch's size, so nothing is reallocated.
+  template <int DxRows>
+    requires(DxRows > 0 && DxRows <= In)
+  void backward_columns(const Matrix& x, const Cache& c, const Matrix& dy, const int* cols, Eigen::Index n,
+                        Cache& work, Matrix& dx) const {
+    const Eigen::Index b = x.cols();
+    if (dy.rows() != out_dim || dy.cols() != b || c.out[num_layers - 1].cols() != b || dx.rows() != DxRows || dx.cols() != b)
+      throw Error("Mlp::backward_columns", "dy and dx must be sized for the batch of the last forward", to_text(b));
+    gather_cols<In>(x, cols, n, b, work.in);
+    gather_cols<out_dim>(dy, cols, n, b, work.dy);
+    gather_layers<0>(c, cols, n, b, work);
+    reserve(work.dx, DxRows, b);
+    backward_layer<num_layers - 1, DxRows>(params_.data(), work.in.data(), n, work, work.dy.data(), nullptr, work.dx.data());
+    for (Eigen::Index i = 0; i < n; ++i)
+      Eigen::Map<Vec<DxRows>>(dx.data() + Eigen::Index(cols[i]) * DxRows) =
+          Eigen::Map<const Vec<DxRows>>(work.dx.data() + i * DxRows);
   }
 
  private:
@@ -86,50 +117,119 @@ class Mlp {
   }
 
   template <int l> static void forward_layer(const Scalar* p, const Matrix& x, Cache& c) {
+    constexpr int rows = dims[l + 1], depth = dims[l];
+    constexpr bool hidden = l + 1 < num_layers;
     const Matrix& a = input_of<l>(x, c);
     Matrix& z = c.out[l];
-    z.resize(dims[l + 1], x.cols());
-    // A thin input (e.g. a 3-D observation) gains nothing from GEMM blocking and packing.
-    if constexpr (dims[l] <= 8) z.noalias() = weight_at<l>(p).lazyProduct(a);
-    else z.noalias() = weight_at<l>(p) * a;
-    z.colwise() += bias_at<l>(p);
-    if constexpr (l + 1 < num_layers) {
-      z = z.cwiseMax(Scalar(0));
-      forward_layer<l + 1>(p, x, c);
+    z.resize(rows, x.cols());
+    if constexpr (gemm::enabled && rows % gemm::width == 0) {
+      gemm::product<rows>(p + weight_offset(l), rows, depth, a.data(), 1, depth, x.cols(),
+                          gemm::BiasOut<hidden>{z.data(), rows, p + bias_offset(l)});
+    } else if constexpr (gemm::enabled && rows <= 4 && depth % gemm::width == 0) {
+      gemm::narrow_product<rows, depth>(transposed<l>(p, c), a.data(), x.cols(), z.data(), p + bias_offset(l));
+      if constexpr (hidden) z = z.cwiseMax(Scalar(0));
+    } else {
+      // A thin input (e.g. a 3-D observation) gains nothing from GEMM blocking and packing.
+      if constexpr (depth <= 8) z.noalias() = weight_at<l>(p).lazyProduct(a);
+      else z.noalias() = weight_at<l>(p) * a;
+      z.colwise() += bias_at<l>(p);
+      if constexpr (hidden) z = z.cwiseMax(Scalar(0));
+    }
+    if constexpr (hidden) forward_layer<l + 1>(p, x, c);
+  }
+
+  // g = dL/dz_l (rows x b), the gradient at the pre-activation of layer l; x is In x b. Raw
+  // pointers so that a gathered sub-batch can use the front of larger buffers.
+  template <int l, int DxRows>
+  static void backward_layer(const Scalar* p, const Scalar* x, Eigen::Index b, Cache& c, const Scalar* g,
+                             Scalar* grad, Scalar* dx) {
+    constexpr int rows = dims[l + 1], depth = dims[l];
+    const Scalar* a = l == 0 ? x : c.out[l > 0 ? l - 1 : 0].data();
+    const Eigen::Map<const Batch<depth>> am(a, depth, b);
+    const Eigen::Map<const Batch<rows>> gm(g, rows, b);
+    if (grad != nullptr) {
+      Eigen::Map<Mat<rows, depth>> dw(grad + weight_offset(l));
+      if constexpr (gemm::enabled && rows % gemm::width == 0) {
+        gemm::product<rows>(g, rows, b, a, depth, 1, depth, gemm::PlainOut<true>{dw.data(), rows});
+      } else if constexpr (gemm::enabled && rows <= 4 && depth % gemm::width == 0) {
+        // A narrow layer: dW^T = a g^T has the long side as rows.
+        if constexpr (rows == 1) {
+          gemm::product<depth>(a, depth, b, g, 1, 1, 1, gemm::PlainOut<true>{dw.data(), depth});
+        } else {
+          Matrix& t = c.wt[l];  // free until the transposed weights below
+          t.resize(depth, rows);
+          gemm::product<depth>(a, depth, b, g, rows, 1, rows, gemm::PlainOut<false>{t.data(), depth});
+          dw += t.transpose();
+        }
+      }
+      // A narrow layer (e.g. the critic's 1-unit output) is a matrix-vector product when
+      // written transposed; Eigen's GEMM path is slow for it.
+      else if constexpr (rows <= 4) dw.transpose().noalias() += am * gm.transpose();
+      else dw.noalias() += gm * am.transpose();
+      Eigen::Map<Vec<rows>> db(grad + bias_offset(l));
+      for (Eigen::Index j = 0; j < b; ++j) db += Eigen::Map<const Vec<rows>>(g + j * rows);
+    }
+    if constexpr (l > 0) {
+      reserve(c.delta[l - 1], depth, b);
+      Scalar* d = c.delta[l - 1].data();
+      if constexpr (gemm::enabled && depth % gemm::width == 0) {
+        gemm::product<depth>(transposed<l>(p, c), depth, rows, g, 1, rows, b, gemm::ReluGateOut{d, depth, a});
+      } else {
+        Eigen::Map<Batch<depth>>(d, depth, b).noalias() = weight_at<l>(p).transpose() * gm;
+        relu_gate(a, d, depth * b);
+      }
+      backward_layer<l - 1, DxRows>(p, x, b, c, d, grad, dx);
+    } else if (dx != nullptr) {
+      // The last DxRows columns of W_0 (contiguous, column-major).
+      const Scalar* w = p + weight_offset(0) + Eigen::Index(In - DxRows) * rows;
+      if constexpr (gemm::enabled && DxRows % gemm::width == 0) {
+        const Scalar* wt = w;
+        if constexpr (rows > 1 && DxRows > 1) {
+          c.wt[0].resize(DxRows, rows);
+          gemm::transpose<rows, DxRows>(w, c.wt[0].data());
+          wt = c.wt[0].data();
+        }
+        gemm::product<DxRows>(wt, DxRows, rows, g, 1, rows, b, gemm::PlainOut<false>{dx, DxRows});
+      } else {
+        Eigen::Map<Batch<DxRows>>(dx, DxRows, b).noalias() = Eigen::Map<const Mat<rows, DxRows>>(w).transpose() * gm;
+      }
     }
   }
 
-  // g = dL/dz_l, the gradient at the pre-activation of layer l.
-  template <int l>
-  static void backward_layer(const Scalar* p, const Matrix& x, Cache& c, const Matrix& g, Scalar* grad, Matrix* dx) {
-    const Matrix& a = input_of<l>(x, c);
-    if (grad != nullptr) {
-      Eigen::Map<Mat<dims[l + 1], dims[l]>> dw(grad + weight_offset(l));
-      // A narrow layer (e.g. the critic's 1-unit output) is a matrix-vector product when
-      // written transposed; Eigen's GEMM path is slow for it.
-      if constexpr (dims[l + 1] <= 4) dw.transpose().noalias() += a * g.transpose();
-      else dw.noalias() += g * a.transpose();
-      Eigen::Map<Vec<dims[l + 1]>>(grad + bias_offset(l)) += g.rowwise().sum();
-    }
-    if constexpr (l > 0) {
-      Matrix& d = c.delta[l - 1];
-      d.resize(dims[l], x.cols());
-      d.noalias() = weight_at<l>(p).transpose() * g;
-      relu_gate(a, d);
-      backward_layer<l - 1>(p, x, c, d, grad, dx);
-    } else if (dx != nullptr) {
-      dx->resize(In, x.cols());
-      dx->noalias() = weight_at<0>(p).transpose() * g;
+  // Scratch of at least rows x cols; it keeps a larger size, so the front columns serve.
+  static void reserve(Matrix& m, Eigen::Index rows, Eigen::Index cols) {
+    if (m.rows() != rows || m.cols() < cols) m.resize(rows, cols);
+  }
+
+  // W_l^T, column-major, for the products above (W_l itself when it is a single row or column).
+  template <int l> static const Scalar* transposed(const Scalar* p, Cache& c) {
+    if constexpr (dims[l + 1] == 1 || dims[l] == 1) return p + weight_offset(l);
+    else {
+      Matrix& wt = c.wt[l];
+      wt.resize(dims[l], dims[l + 1]);
+      gemm::transpose<dims[l + 1], dims[l]>(p + weight_offset(l), wt.data());
+      return wt.data();
     }
   }
 
   // d *= (a > 0), the ReLU derivative. A plain loop: Eigen 3.4 does not vectorise a cast
   // comparison, GCC does vectorise this.
-  static void relu_gate(const Matrix& a, Matrix& d) {
-    const Scalar* __restrict ap = a.data();
-    Scalar* __restrict dp = d.data();
-    const Eigen::Index n = d.size();
-    for (Eigen::Index i = 0; i < n; ++i) dp[i] = ap[i] > Scalar(0) ? dp[i] : Scalar(0);
+  static void relu_gate(const Scalar* __restrict a, Scalar* __restrict d, Eigen::Index n) {
+    for (Eigen::Index i = 0; i < n; ++i) d[i] = a[i] > Scalar(0) ? d[i] : Scalar(0);
+  }
+
+  // Columns cols[0..n) of `from` into the front of `to` (kept at least rows x capacity).
+  template <int rows>
+  static void gather_cols(const Matrix& from, const int* cols, Eigen::Index n, Eigen::Index capacity, Matrix& to) {
+    reserve(to, rows, capacity);
+    for (Eigen::Index i = 0; i < n; ++i)
+      Eigen::Map<Vec<rows>>(to.data() + i * rows) = Eigen::Map<const Vec<rows>>(from.data() + Eigen::Index(cols[i]) * rows);
+  }
+  template <int l>
+  static void gather_layers(const Cache& from, const int* cols, Eigen::Index n, Eigen::Index capacity, Cache& to) {
+    gather_cols<dims[l + 1]>(from.out[l], cols, n, capacity, to.out[l]);
+    reserve(to.delta[l], dims[l + 1], capacity);
+    if constexpr (l + 1 < num_layers) gather_layers<l + 1>(from, cols, n, capacity, to);
   }
 
   template <int l> static const Matrix& input_of(const Matrix& x, const Cache& c) {

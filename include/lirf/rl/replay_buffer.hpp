@@ -41,8 +41,9 @@ class ReplayBuffer {
     out.resize(batch);
     for (Eigen::Index j = 0; j < batch; ++j) {
       const auto i = static_cast<Eigen::Index>(rng.index(static_cast<std::uint64_t>(size_)));
-      out.obs.col(j) = obs_.col(i); out.action.col(j) = action_.col(i);
-      out.reward(0, j) = reward_(0, i); out.next_obs.col(j) = next_obs_.col(i);
+      // Fixed-size column copies: the dynamic ones cost more than the copy itself.
+      copy_col<ObsDim>(obs_, i, out.obs, j); copy_col<ActDim>(action_, i, out.action, j);
+      out.reward(0, j) = reward_(0, i); copy_col<ObsDim>(next_obs_, i, out.next_obs, j);
       out.terminal(0, j) = terminal_(0, i);
     }
   }
@@ -52,6 +53,10 @@ class ReplayBuffer {
   void clear() { size_ = 0; next_ = 0; }
 
  private:
+  template <int R> static void copy_col(const Matrix& from, Eigen::Index i, Matrix& to, Eigen::Index j) {
+    Eigen::Map<Vec<R>>(to.data() + j * R) = Eigen::Map<const Vec<R>>(from.data() + i * R);
+  }
+
   Matrix obs_, next_obs_, action_, reward_, terminal_;
   Eigen::Index size_ = 0, next_ = 0;
 };

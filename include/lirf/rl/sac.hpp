@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
@@ -96,6 +97,7 @@ class Sac {
     actor_grad_ = Vector::Zero(Actor::num_params);
     for (auto& g : q_grad_) g = Vector::Zero(Critic::num_params);
     alpha_grad_ = Vector::Zero(1);
+    for (auto& r : route_) r.resize(static_cast<std::size_t>(cfg_.batch_size));
   }
 
   // The policy: a sample from pi(.|o), or its mode when deterministic.
@@ -193,14 +195,28 @@ class Sac {
     if (!std::isfinite(actor_loss))
       throw Error("Sac::update", "non-finite actor loss at update " + to_text(stats_.updates + 1),
                   to_text(actor_loss));
-    // The min routes each sample's gradient to one critic.
-    dq_.resize(1, b);
-    dq_.array() = -(qp1.array() <= qp2.array()).template cast<Scalar>() * inv_b;
-    q_[0].backward(critic_in_, q_cache_[0], dq_, nullptr, &d_critic_in_[0]);
-    dq_.array() = -(qp1.array() > qp2.array()).template cast<Scalar>() * inv_b;
-    q_[1].backward(critic_in_, q_cache_[1], dq_, nullptr, &d_critic_in_[1]);
+    // The min routes each sample's gradient to one critic (the first on ties); only dQ/da~ is
+    // needed, not the critics' weight gradients.
     d_action_.resize(ActDim, b);
-    d_action_ = d_critic_in_[0].bottomRows(ActDim) + d_critic_in_[1].bottomRows(ActDim);
+    if constexpr (requires { &Critic::template backward_columns<ActDim>; }) {
+      // Backward through each critic on just the samples it decides: one batch's worth in all.
+      Eigen::Index n[2] = {0, 0};
+      for (Eigen::Index j = 0; j < b; ++j) {
+        const int k = qp1(0, j) <= qp2(0, j) ? 0 : 1;
+        route_[k][static_cast<std::size_t>(n[k]++)] = static_cast<int>(j);
+      }
+      dq_.setConstant(1, b, -inv_b);
+      for (int k = 0; k < 2; ++k)
+        if (n[k] > 0)
+          q_[k].template backward_columns<ActDim>(critic_in_, q_cache_[k], dq_, route_[k].data(), n[k], sub_cache_, d_action_);
+    } else {
+      dq_.resize(1, b);
+      dq_.array() = -(qp1.array() <= qp2.array()).template cast<Scalar>() * inv_b;
+      q_[0].backward(critic_in_, q_cache_[0], dq_, nullptr, &d_critic_in_[0]);
+      dq_.array() = -(qp1.array() > qp2.array()).template cast<Scalar>() * inv_b;
+      q_[1].backward(critic_in_, q_cache_[1], dq_, nullptr, &d_critic_in_[1]);
+      d_action_ = d_critic_in_[0].bottomRows(ActDim) + d_critic_in_[1].bottomRows(ActDim);
+    }
     d_log_prob_.resize(1, b);
     d_log_prob_.setConstant(alpha * inv_b);
     dist_.backward(d_action_, d_log_prob_, d_head_);
@@ -261,8 +277,9 @@ class Sac {
   // Scratch, reused across updates.
   TransitionBatch<ObsDim, ActDim> batch_;
   typename Actor::Cache actor_cache_, actor_cache_next_, act_cache_;
-  typename Critic::Cache q_cache_[2], q_target_cache_[2];
+  typename Critic::Cache q_cache_[2], q_target_cache_[2], sub_cache_;
   SquashedGaussian<ActDim> dist_, next_dist_, act_dist_;
+  std::vector<int> route_[2];  // batch columns whose min is critic k
   Matrix act_in_, critic_in_, target_, dq_, d_critic_in_[2], d_action_, d_log_prob_, d_head_;
   Vector actor_grad_, q_grad_[2], alpha_grad_;
 };

@@ -55,28 +55,46 @@ class SquashedGaussian {
 
  private:
   void resize(Eigen::Index b) {
-    eps_.resize(ActDim, b); std_.resize(ActDim, b); unclamped_.resize(ActDim, b);
-    u_.resize(ActDim, b); action_.resize(ActDim, b); log_prob_.resize(1, b);
+    eps_.resize(ActDim, b); log_std_.resize(ActDim, b); std_.resize(ActDim, b);
+    unclamped_.resize(ActDim, b); u_.resize(ActDim, b); action_.resize(ActDim, b);
+    log_prob_.resize(1, b);
+    if constexpr (ActDim > 1) terms_.resize(ActDim, b);
   }
 
   void evaluate(const Matrix& head) {
-    const auto raw = head.bottomRows(ActDim).array();
-    unclamped_.array() = ((raw >= log_std_min) && (raw <= log_std_max)).template cast<Scalar>();
-    const auto log_std = raw.max(log_std_min).min(log_std_max);
-    std_.array() = log_std.exp();
-    u_.array() = head.topRows(ActDim).array() + std_.array() * eps_.array();
+    // Contiguous copies of the two halves: a block of A of the 2A rows is strided, and Eigen
+    // then evaluates the element-wise math below one scalar (libm call) at a time.
+    log_std_ = head.bottomRows(ActDim);
+    u_ = head.topRows(ActDim);
+    const Eigen::Index n = log_std_.size();
+    const Scalar* raw = log_std_.data();
+    Scalar* open = unclamped_.data();
+    for (Eigen::Index i = 0; i < n; ++i) open[i] = raw[i] >= log_std_min && raw[i] <= log_std_max ? Scalar(1) : Scalar(0);
+    log_std_.array() = log_std_.array().max(log_std_min).min(log_std_max);
+    std_.array() = log_std_.array().exp();
+    u_.array() += std_.array() * eps_.array();
     action_.array() = u_.array().tanh();
     constexpr Scalar half_log_2pi = Scalar(0.9189385332046727);
     constexpr Scalar log2 = Scalar(std::numbers::ln2);
-    // softplus(-2u) = log(1 + exp(-2u)), computed without overflow.
+    // softplus(-2u) = log(1 + exp(-2u)), computed without overflow. log1p(e) as
+    // log(w) - ((w - 1) - e) / w with w = 1 + e, which corrects the rounding of w (and is e
+    // where w rounds to 1); unlike Eigen's log1p and select() it vectorises.
     const auto m2u = -2 * u_.array();
-    const auto softplus = m2u.max(Scalar(0)) + (-(m2u.abs())).exp().log1p();
+    const auto e = (-(m2u.abs())).exp();
+    const auto w = 1 + e;
+    const auto log1p_e = w.log() - ((w - 1) - e) / w;
+    const auto softplus = m2u.max(Scalar(0)) + log1p_e;
     const auto log_det = 2 * (log2 - u_.array() - softplus);
-    log_prob_ = (-Scalar(0.5) * eps_.array().square() - log_std - half_log_2pi - log_det)
-                    .colwise().sum().matrix();
+    const auto terms = -Scalar(0.5) * eps_.array().square() - log_std_.array() - half_log_2pi - log_det;
+    if constexpr (ActDim == 1) {
+      log_prob_.array() = terms;
+    } else {
+      terms_.array() = terms;
+      log_prob_ = terms_.colwise().sum();
+    }
   }
 
-  Matrix eps_, std_, unclamped_, u_, action_, log_prob_;
+  Matrix eps_, log_std_, std_, unclamped_, u_, action_, log_prob_, terms_;
 };
 
 }  // namespace lirf

@@ -21,8 +21,10 @@
 // Control: physics at 240 Hz, 12 physics steps per control step (20 Hz). These numbers are
 // chosen for learnability (SAC must solve the task in ~100-200k control steps): the hand moves
 // up to 4 cm per control step, so it reaches the knob from its start in ~10 steps; a grasped
-// knob turns up to ~17° per step, so locking from 90-180° takes 5-10 steps and overshooting
-// the ±40° window is possible.
+// knob turns up to ~34° per step, so locking from 90-180° takes 2-5 steps and overshooting
+// the ±40° window is easy. An episode is 50 control steps (the expert needs 16-18): a short
+// horizon makes LIRF's terminal reward (Eq. 2) come often enough for SAC to find it. The
+// probe gets 50 steps; gripping and pulling opens an unlocked door past 10° in 4.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -45,12 +47,12 @@ struct DoorSpec {
   static constexpr int substeps = 12;                                    // 240 Hz / 12 = 20 Hz
   static constexpr btScalar control_dt = substeps * bullet::dt;          // 0.05 s
   static constexpr btScalar max_speed = btScalar(0.8);                   // m/s, action ±1
-  static constexpr btScalar max_roll_rate = btScalar(6.0);               // rad/s, action ±1
+  static constexpr btScalar max_roll_rate = btScalar(12.0);              // rad/s, action ±1
   static constexpr btScalar max_force = 80;                              // N per axis
   static constexpr btScalar max_torque = btScalar(0.5);                  // N·m, wrist roll
   static constexpr btScalar servo_rate = 200;                            // 1/s servo bandwidth
   static constexpr btScalar wall_rate = 20;                              // 1/s workspace wall
-  static constexpr btScalar reach = btScalar(0.05);                      // m, grasp distance
+  static constexpr btScalar reach = btScalar(0.08);                      // m, grasp distance
   // Workspace of the hand centre (world): in front of the door plane.
   static constexpr btScalar work_lo[3] = {btScalar(-0.40), btScalar(-0.50), btScalar(-0.30)};
   static constexpr btScalar work_hi[3] = {btScalar(0.40), btScalar(0.00), btScalar(0.30)};
@@ -133,7 +135,7 @@ class Door : public DoorSpec {
   // Hand action in [−1, 1]: velocity x, y, z (×0.8 m/s), roll rate (×6 rad/s), grip
   // (> 0 grasps the knob or handle within reach, < 0 releases, 0 keeps).
   using Action = Vec<5>;
-  static constexpr int horizon = 100;
+  static constexpr int horizon = 50;
 
   using State = DoorState;
 
@@ -228,7 +230,7 @@ class Door : public DoorSpec {
   // hand released somewhere in front of the door.
   State sample_success(Rng& rng) {
     const btVector3 frame = random_frame(rng);
-    const double phi = rng.uniform(0.0, 0.9 * lock_slack);
+    const double phi = rng.uniform(0.0, double(lock_slack));  // a pulled locked door sits at the slack
     const double theta = Goal == DoorGoal::lock
                              ? rng.uniform(-0.999, 0.999) * lock_window
                              : rng.uniform(-std::numbers::pi, std::numbers::pi);
