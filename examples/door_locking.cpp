@@ -62,7 +62,9 @@ lirf::LirfPipelineConfig config(const Options& o) {
   c.positives = 110;  // the paper's door used 110 actionable positives
   c.vice_steps = scaled(60'000, o.scale);
   c.negatives = 200;
-  c.deterministic_negatives = true;  // N is what pi_T^0 does: VICE closes the door, so N holds closed, unlocked doors
+  // N from pi_T^0's mode (it closes the door: pi_R learns to pull) and its samples (mostly open
+  // doors: pi_R learns not to shut them, or LIRF would learn to leave doors open for it to shut).
+  c.negative_rollouts = lirf::NegativeRollouts::mixed;
   c.irf_steps = scaled(40'000, o.scale);  // 800 probe episodes
   c.lirf_steps = scaled(300'000, o.scale);
   c.start = lirf::LirfStart::from_scratch;  // measured better here than fine-tuning pi_T^0 (README)
@@ -125,7 +127,7 @@ int main(int argc, char** argv) try {
   // IRF accuracy on fresh examples: new locked doors and new pi_T^0 outcomes, balanced.
   auto examples = lirf::draw_positives(eval_world, episodes, eval_rng);
   const auto fresh_negatives =
-      lirf::collect_negatives(eval_world, lirf.initial_task_policy(), episodes, eval_rng, cfg.deterministic_negatives);
+      lirf::collect_negatives(eval_world, lirf.initial_task_policy(), episodes, eval_rng, cfg.negative_rollouts);
   examples.insert(examples.end(), fresh_negatives.begin(), fresh_negatives.end());
   const auto irf = lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, eval_rng);
   const auto passive = lirf::evaluate_single_frame(eval_world, lirf.classifier(), examples);

@@ -4,8 +4,11 @@
 // restore and interact with them. Some may be successes by accident; N is a label of origin
 // ("what the current policy produces"), not of ground truth, and is never checked against it.
 //
-// Rollouts sample from the policy by default (deterministic = false): the IRF must learn to
-// reject what the task policy produces while it trains, and that is a stochastic policy.
+// Rollouts sample from the policy by default: the IRF must learn to reject what the task
+// policy produces while it trains, and that is a stochastic policy. `mode` rolls out its mean
+// action (what it does when deployed); `mixed` alternates the two, so that N holds both kinds
+// of outcome. On the door, VICE's mode closes every door while its samples leave most open: a
+// probe trained on only one kind misjudges the other, and LIRF then learns to produce it.
 #include <vector>
 
 #include "lirf/core/concepts.hpp"
@@ -26,13 +29,21 @@ typename Env::State rollout_final_state(Env& env, P& policy, Rng& rng, bool dete
   return env.state();
 }
 
+enum class NegativeRollouts { sampled, mode, mixed };
+
 template <ActionableEnvironment Env, class P>
   requires PolicyFor<P, Env>
-std::vector<typename Env::State> collect_negatives(Env& env, P& policy, int n, Rng& rng, bool deterministic = false) {
+std::vector<typename Env::State> collect_negatives(Env& env, P& policy, int n, Rng& rng,
+                                                   NegativeRollouts how = NegativeRollouts::sampled) {
   require(n > 0, "collect_negatives", "n must be positive", n);
+  const int k = static_cast<int>(how);
+  require(k >= 0 && k <= 2, "collect_negatives", "how must be a NegativeRollouts", k);
   std::vector<typename Env::State> negatives;
   negatives.reserve(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) negatives.push_back(rollout_final_state(env, policy, rng, deterministic));
+  for (int i = 0; i < n; ++i) {
+    const bool deterministic = how == NegativeRollouts::mode || (how == NegativeRollouts::mixed && i % 2 == 1);
+    negatives.push_back(rollout_final_state(env, policy, rng, deterministic));
+  }
   return negatives;
 }
 

@@ -56,7 +56,7 @@ struct LirfPipelineConfig {
   long vice_steps = 100'000;         // stage 1, environment steps
   ViceConfig vice;
   int negatives = 200;               // stage 2: rollouts of pi_T^0, |N|
-  bool deterministic_negatives = false;
+  NegativeRollouts negative_rollouts = NegativeRollouts::sampled;  // see negatives.hpp
   long irf_steps = 20'000;           // stage 3, probe steps (paper: about 20k for every IRF)
   bool replace_destroyed_positives = false;  // ground-truth example keeping (IRF consumption count)
   long lirf_steps = 100'000;         // stage 4, environment steps
@@ -71,6 +71,8 @@ struct LirfPipelineConfig {
     require(positives > 0, w, "positives must be positive", positives);
     require(vice_steps >= 0, w, "vice_steps must be >= 0", vice_steps);
     require(negatives > 0, w, "negatives must be positive", negatives);
+    const int how = static_cast<int>(negative_rollouts);
+    require(how >= 0 && how <= 2, w, "negative_rollouts must be a NegativeRollouts", how);
     require(irf_steps >= 0, w, "irf_steps must be >= 0", irf_steps);
     require(lirf_steps >= 0, w, "lirf_steps must be >= 0", lirf_steps);
     vice.validate();
@@ -160,7 +162,7 @@ class Lirf {
   void run_negatives() {
     expect(Stage::vice, "run_negatives");
     Rng rng = stage_rng(Stage::negatives);
-    n_ = collect_negatives(env_, task0_, cfg_.negatives, rng, cfg_.deterministic_negatives);
+    n_ = collect_negatives(env_, task0_, cfg_.negatives, rng, cfg_.negative_rollouts);
     done_ = Stage::negatives;
   }
 

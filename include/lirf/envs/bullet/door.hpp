@@ -65,7 +65,10 @@ struct DoorSpec {
   static constexpr btScalar leaf_half[3] = {btScalar(0.15), btScalar(0.015), btScalar(0.225)};
   static constexpr btScalar leaf_mass = 2;
   static constexpr btScalar door_friction = btScalar(0.4);               // N·m at the hinge
-  static constexpr btScalar max_opening = btScalar(100 * std::numbers::pi / 180);
+  // A door stop just past the widest start, so that no door is flung wider than pi_T^0's
+  // outcomes (which the IRF trained on). With a 100° stop LIRF learned to fling the door there,
+  // where the learned probe shut it; against this one it still does, less often (README).
+  static constexpr btScalar max_opening = btScalar(75 * std::numbers::pi / 180);
   static constexpr btScalar closed_angle = btScalar(2 * std::numbers::pi / 180);
   static constexpr btScalar lock_slack = btScalar(0.5 * std::numbers::pi / 180);
   static constexpr btScalar lock_window = btScalar(40 * std::numbers::pi / 180);
