@@ -21,6 +21,7 @@
 #include "lirf/io/checkpoint.hpp"
 #include "lirf/io/csv.hpp"
 #include "lirf/io/progress.hpp"
+#include "support/error_text.hpp"
 #include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -28,16 +29,6 @@ using Shape = std::pair<Eigen::Index, Eigen::Index>;
 
 namespace {
 
-std::string error_text(const auto& f) {
-  try {
-    f();
-  } catch (const lirf::Error& e) {
-    return e.what();
-  }
-  return "<no lirf::Error>";
-}
-
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 std::vector<unsigned char> read_bytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -17,6 +17,7 @@
 #include "lirf/envs/pendulum.hpp"
 #include "lirf/reward/all.hpp"
 #include "lirf/testing.hpp"
+#include "support/error_text.hpp"
 #include "support/allocation_counter.hpp"
 #include "support/temp_dir.hpp"
 
@@ -72,15 +73,6 @@ lirf::LirfPipelineConfig tiny_pipeline(std::uint64_t seed = 7) {
   return c;
 }
 
-std::string error_text(const auto& f) {
-  try {
-    f();
-  } catch (const lirf::Error& e) {
-    return e.what();
-  }
-  return "<no lirf::Error>";
-}
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 // Every parameter vector and optimiser state, for bitwise comparisons.
 template <class L>

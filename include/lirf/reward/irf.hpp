@@ -213,15 +213,34 @@ struct IrfEvaluation {
 };
 
 namespace irf_detail {
-inline IrfEvaluation finish(IrfEvaluation e, int right_pos, int right_neg, double sum_pos, double sum_neg) {
-  const int n = e.positives + e.negatives;
-  e.accuracy = n > 0 ? double(right_pos + right_neg) / n : 0.0;
-  e.positive_accuracy = e.positives > 0 ? double(right_pos) / e.positives : 0.0;
-  e.negative_accuracy = e.negatives > 0 ? double(right_neg) / e.negatives : 0.0;
-  e.mean_d_positive = e.positives > 0 ? sum_pos / e.positives : 0.0;
-  e.mean_d_negative = e.negatives > 0 ? sum_neg / e.negatives : 0.0;
-  return e;
-}
+// Counts one classification at a time and turns the counts into an IrfEvaluation.
+struct Tally {
+  IrfEvaluation e;
+  int right_pos = 0, right_neg = 0;
+  double sum_pos = 0, sum_neg = 0;
+
+  void add(bool label, Scalar p, Scalar threshold) {
+    if (label) {
+      ++e.positives;
+      right_pos += p > threshold;
+      sum_pos += p;
+    } else {
+      ++e.negatives;
+      right_neg += p <= threshold;
+      sum_neg += p;
+    }
+  }
+  IrfEvaluation finish() const {
+    IrfEvaluation r = e;
+    const int n = r.positives + r.negatives;
+    r.accuracy = n > 0 ? double(right_pos + right_neg) / n : 0.0;
+    r.positive_accuracy = r.positives > 0 ? double(right_pos) / r.positives : 0.0;
+    r.negative_accuracy = r.negatives > 0 ? double(right_neg) / r.negatives : 0.0;
+    r.mean_d_positive = r.positives > 0 ? sum_pos / r.positives : 0.0;
+    r.mean_d_negative = r.negatives > 0 ? sum_neg / r.negatives : 0.0;
+    return r;
+  }
+};
 }  // namespace irf_detail
 
 // Classifies each example by running pi_R from it and judging o*, as the paper's Metrics
@@ -232,25 +251,14 @@ IrfEvaluation evaluate_irf(World& world, ProbePolicy& pi_r, const C& d,
                            const std::vector<typename World::State>& examples, Rng& rng, bool deterministic = true,
                            Scalar threshold = Scalar(0.5)) {
   require(!examples.empty(), "evaluate_irf", "no examples to classify", examples.size());
-  IrfEvaluation e;
-  int right_pos = 0, right_neg = 0;
-  double sum_pos = 0, sum_neg = 0;
+  irf_detail::Tally tally;
   for (const auto& sigma : examples) {
     world.restore(sigma);
     const bool label = world.success();
-    const Scalar p = d.probability(run_probe(world, pi_r, rng, deterministic));
-    if (label) {
-      ++e.positives;
-      right_pos += p > threshold;
-      sum_pos += p;
-      e.positives_destroyed += !world.success();
-    } else {
-      ++e.negatives;
-      right_neg += p <= threshold;
-      sum_neg += p;
-    }
+    tally.add(label, d.probability(run_probe(world, pi_r, rng, deterministic)), threshold);
+    if (label) tally.e.positives_destroyed += !world.success();
   }
-  return irf_detail::finish(e, right_pos, right_neg, sum_pos, sum_neg);
+  return tally.finish();
 }
 
 // The passive baseline: D on the frame of sigma itself, no interaction. Under state aliasing
@@ -260,23 +268,12 @@ template <ActionableEnvironment World, class C>
 IrfEvaluation evaluate_single_frame(World& world, const C& d, const std::vector<typename World::State>& examples,
                                     Scalar threshold = Scalar(0.5)) {
   require(!examples.empty(), "evaluate_single_frame", "no examples to classify", examples.size());
-  IrfEvaluation e;
-  int right_pos = 0, right_neg = 0;
-  double sum_pos = 0, sum_neg = 0;
+  irf_detail::Tally tally;
   for (const auto& sigma : examples) {
     world.restore(sigma);
-    const Scalar p = d.probability(frame(world));
-    if (world.success()) {
-      ++e.positives;
-      right_pos += p > threshold;
-      sum_pos += p;
-    } else {
-      ++e.negatives;
-      right_neg += p <= threshold;
-      sum_neg += p;
-    }
+    tally.add(world.success(), d.probability(frame(world)), threshold);
   }
-  return irf_detail::finish(e, right_pos, right_neg, sum_pos, sum_neg);
+  return tally.finish();
 }
 
 }  // namespace lirf
