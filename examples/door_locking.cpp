@@ -6,7 +6,9 @@
 // then evaluates VICE, LIRF, LIRF+Verify (and, with --gt, the GT-state baseline) over 100 episodes.
 // A checkpoint is written after every stage; a second run resumes after the last finished one.
 //
-//   door_locking [--seed N] [--out DIR] [--fresh] [--gt] [--scale F]
+//   door_locking [--seed N] [--out DIR] [--fresh] [--redo STAGE] [--gt] [--scale F]
+//   --redo STAGE runs STAGE (vice, negatives, irf, lirf) and those after it again, keeping
+//   the checkpoint's earlier stages (e.g. --redo lirf after changing stage 4's settings).
 //   --gt also trains the GT-state baseline (the same task budget again, ~+60% time).
 //   --scale multiplies every training budget (0.1 for a smoke run).
 #include <chrono>
@@ -32,6 +34,7 @@ struct Options {
   std::uint64_t seed = 1;
   std::filesystem::path out = "door_locking_out";
   bool fresh = false, gt = false;
+  lirf::Stage redo = lirf::Stage::none;  // none: resume after the last finished stage
   double scale = 1.0;
 };
 
@@ -46,6 +49,14 @@ Options parse(int argc, char** argv) {
     if (a == "--seed") o.seed = std::stoull(value());
     else if (a == "--out") o.out = value();
     else if (a == "--fresh") o.fresh = true;
+    else if (a == "--redo") {
+      const std::string s = value();
+      const lirf::Stage all[] = {lirf::Stage::vice, lirf::Stage::negatives, lirf::Stage::irf, lirf::Stage::lirf};
+      bool known = false;
+      for (lirf::Stage k : all)
+        if (s == lirf::stage_name(k)) o.redo = k, known = true;
+      if (!known) throw lirf::Error("door_locking", "--redo needs vice, negatives, irf or lirf", s);
+    }
     else if (a == "--gt") o.gt = true;
     else if (a == "--scale") o.scale = std::stod(value());
     else throw lirf::Error("door_locking", "unknown option", a);
@@ -67,7 +78,12 @@ lirf::LirfPipelineConfig config(const Options& o) {
   c.negative_rollouts = lirf::NegativeRollouts::mixed;
   c.irf_steps = scaled(40'000, o.scale);  // 800 probe episodes
   c.lirf_steps = scaled(300'000, o.scale);
-  c.start = lirf::LirfStart::from_scratch;  // measured better here than fine-tuning pi_T^0 (README)
+  // pi_T starts from pi_T^0, and a copy of pi_R keeps learning on pi_T's outcomes so that pi_T
+  // cannot settle on states the stage-3 pi_R misjudges (irf_refresh.hpp; README: measured).
+  c.start = lirf::LirfStart::fine_tune;
+  c.irf_refresh.every = 10;   // task episodes between refreshes
+  c.irf_refresh.steps = 100;  // two probe episodes each: 0.2 probe steps per task step
+  c.irf_refresh.recent = 200;
   c.task_sac.buffer_size = std::max(c.vice_steps, c.lirf_steps);
   c.task_sac.learning_starts = 1000;
   c.probe_sac.buffer_size = c.irf_steps;
@@ -91,7 +107,10 @@ int main(int argc, char** argv) try {
   const lirf::LirfPipelineConfig cfg = config(opt);
   Pipeline lirf(world, cfg);
   if (!opt.fresh && std::filesystem::exists(ckpt)) {
-    lirf.load(ckpt);
+    // --redo X keeps the stages before X.
+    const auto keep = opt.redo == lirf::Stage::none ? lirf::Stage::lirf
+                                                     : static_cast<lirf::Stage>(static_cast<int>(opt.redo) - 1);
+    lirf.load(ckpt, keep);
     std::fprintf(stderr, "resumed from %s after stage '%s'\n", ckpt.c_str(), lirf::stage_name(lirf.stages_done()));
   }
 
@@ -150,9 +169,17 @@ int main(int argc, char** argv) try {
     gt_success = lirf::evaluate(eval_world, gt_agent, episodes, eval_rng).success_rate;
   }
 
+  // pi_R as stage 3 left it, on the same examples, when stage 4 refreshed a copy of it.
+  const bool refreshed = cfg.irf_refresh.enabled();
+  lirf::IrfEvaluation irf3;
+  if (refreshed) {
+    lirf::Rng irf3_rng(opt.seed + 8888);
+    irf3 = lirf::evaluate_irf(eval_world, lirf.stage3_probe_policy(), lirf.classifier(), examples, irf3_rng);
+  }
+
   const double total_seconds = seconds_since(t0);
   std::string table;
-  char line[256];
+  char line[512];
   table += "| method | success (" + std::to_string(episodes) + " episodes) |\n|---|---|\n";
   std::snprintf(line, sizeof line, "| VICE | %.3f |\n| LIRF | %.3f |\n| LIRF+Verify | %.3f (mean %.2f iterations) |\n",
                 vice.success_rate, plain.success_rate, verify.success_rate, verify.mean_iterations);
@@ -167,6 +194,14 @@ int main(int argc, char** argv) try {
                 irf.accuracy, irf.positive_accuracy, irf.negative_accuracy, passive.accuracy, irf.positives_destroyed,
                 irf.positives);
   table += line;
+  if (refreshed) {
+    std::snprintf(line, sizeof line,
+                  "| IRF before stage 4 refreshed it | accuracy %.3f (positives %.3f, negatives %.3f); "
+                  "%ld refreshes, %ld probe episodes, on %ld task outcomes |\n",
+                  irf3.accuracy, irf3.positive_accuracy, irf3.negative_accuracy, lirf.refresh_stats().refreshes,
+                  lirf.refresh_stats().probe_episodes, lirf.refresh_stats().outcomes);
+    table += line;
+  }
   std::snprintf(line, sizeof line, "\ntraining %.0f s, total %.0f s, seed %llu\n", train_seconds, total_seconds,
                 static_cast<unsigned long long>(opt.seed));
   table += line;

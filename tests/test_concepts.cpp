@@ -2,6 +2,7 @@
 
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/history.hpp"
+#include "lirf/core/time_feature.hpp"
 #include "lirf/envs/pendulum.hpp"
 
 namespace {
@@ -84,6 +85,10 @@ static_assert(!lirf::ActionableEnvironment<lirf::History<lirf::Pendulum, 4>>);
 static_assert(lirf::InteractiveEnvironment<lirf::History<Coin, 3>>);
 static_assert(std::same_as<lirf::History<Coin, 3>::Observation, lirf::Vec<6>>);
 static_assert(std::same_as<lirf::FrameOf<lirf::History<Coin, 3>>, lirf::Vec<2>>);
+static_assert(lirf::InteractiveEnvironment<lirf::TimeFeature<lirf::History<Coin, 3>>>);
+static_assert(!lirf::ActionableEnvironment<lirf::TimeFeature<lirf::Pendulum>>);
+static_assert(std::same_as<lirf::TimeFeature<lirf::History<Coin, 3>>::Observation, lirf::Vec<7>>);
+static_assert(std::same_as<lirf::FrameOf<lirf::TimeFeature<lirf::History<Coin, 3>>>, lirf::Vec<2>>);
 
 TEST_CASE("History stacks the last H observations newest first and refills on reset and restore") {
   lirf::Rng rng(1);
@@ -105,4 +110,36 @@ TEST_CASE("History stacks the last H observations newest first and refills on re
   auto probe = env.probe();
   static_assert(std::same_as<decltype(probe)::Observation, lirf::Vec<3>>);
   CHECK(probe.reset(rng) == lirf::Vec<3>(1, 1, 1));
+}
+
+TEST_CASE("TimeFeature appends the time left and ends the episode at the horizon") {
+  lirf::Rng rng(2);
+  lirf::TimeFeature<lirf::History<Coin, 2>> env;  // Coin's horizon is 5
+  auto o = env.reset(rng);
+  CHECK(o == lirf::Vec<5>(0, 0, 0, 0, 1));
+  for (int t = 1; t <= 4; ++t) {
+    const auto s = env.step(lirf::Vec<1>(1));
+    CHECK(s.observation[4] == doctest::Approx(1.0 - t / 5.0));
+    CHECK_FALSE(s.terminal);
+    CHECK(env.elapsed() == t);
+  }
+  const auto last = env.step(lirf::Vec<1>(1));
+  CHECK(last.terminal);  // time is observed, so T is a true end
+  CHECK(last.observation == lirf::Vec<5>(5, 5, 4, 4, 0));
+  CHECK(env.observe() == last.observation);
+  CHECK(lirf::frame(env) == lirf::Vec<2>(5, 5));
+  // restore and refresh start a new episode from the world as it is; the history refills too.
+  o = env.restore(Coin::State(1, 1, 1));
+  CHECK(o == lirf::Vec<5>(1, 1, 1, 1, 1));
+  CHECK(env.success());
+  env.step(lirf::Vec<1>(2));
+  CHECK(env.refresh() == lirf::Vec<5>(3, 2, 3, 2, 1));
+  CHECK(env.elapsed() == 0);
+  // The probe gets a clock of its own (Coin's probe horizon is 2).
+  auto probe = env.probe();
+  static_assert(std::same_as<decltype(probe)::Observation, lirf::Vec<3>>);
+  CHECK(probe.reset(rng) == lirf::Vec<3>(1, 1, 1));
+  CHECK(probe.step(lirf::Vec<1>(0)).observation == lirf::Vec<3>(1, 1, 0.5f));
+  CHECK(probe.step(lirf::Vec<1>(0)).terminal);
+  CHECK(env.elapsed() == 0);
 }

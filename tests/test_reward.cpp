@@ -201,6 +201,11 @@ TEST_CASE("ClassifierConfig and the stage configs reject bad values naming the f
   rejects(C{}, [](C& c) { c.negative_capacity = 0; }, "negative_capacity");
   rejects(lirf::ViceConfig{}, [](lirf::ViceConfig& c) { c.train_every = 0; }, "train_every");
   rejects(lirf::LirfConfig{}, [](lirf::LirfConfig& c) { c.lambda = INFINITY; }, "lambda");
+  using R = lirf::IrfRefreshConfig;
+  rejects(R{}, [](R& c) { c.every = -1; }, "every");
+  rejects(R{}, [](R& c) { c.steps = 0; }, "steps");
+  rejects(R{}, [](R& c) { c.recent = 0; }, "recent");
+  rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) { c.irf_refresh.recent = -2; }, "recent");
   rejects(lirf::VerifyConfig{}, [](lirf::VerifyConfig& c) { c.max_iterations = 0; }, "max_iterations");
   rejects(lirf::VerifyConfig{}, [](lirf::VerifyConfig& c) { c.threshold = 1; }, "threshold");
   rejects(lirf::GaifoConfig{}, [](lirf::GaifoConfig& c) { c.train_steps = -1; }, "train_steps");
@@ -808,6 +813,17 @@ TEST_CASE("learning code never calls success during VICE negatives IRF and LIRF"
   }
   CHECK(env.base().calls() == 0);
   CHECK(lirf.stages_done() == lirf::Stage::lirf);
+  // Nor does a stage 4 whose pi_R keeps learning on the task outcomes.
+  auto refreshed_cfg = cfg;
+  refreshed_cfg.irf_refresh.every = 2;
+  refreshed_cfg.irf_refresh.steps = 3;
+  lirf::Lirf<GuardedWorld, TinyTask, TinyVice, TinyProbe> refreshed(env, refreshed_cfg);
+  {
+    lirf::testing::ArmedScope armed(env.base());
+    CHECK_NOTHROW(refreshed.run());
+  }
+  CHECK(env.base().calls() == 0);
+  CHECK(refreshed.refresh_stats().refreshes == 15);
   // A Manual IRF pipeline never reads it either.
   using Manual = lirf::testing::ConstantPolicy<Vec<4>, Vec<1>>;
   lirf::Lirf<GuardedWorld, TinyTask, TinyVice, Manual> manual(env, cfg, Manual{Vec<1>(0.7f)});
@@ -824,6 +840,73 @@ TEST_CASE("learning code never calls success during VICE negatives IRF and LIRF"
   }
   lirf::evaluate(env, lirf.task_policy(), 3, rng);
   CHECK(env.base().calls() == 4);
+}
+
+TEST_CASE("IRF refresh keeps the latest outcomes as negatives and trains a copy of pi R on schedule") {
+  World env;
+  lirf::Rng rng(3);
+  TinyProbe pi_r(tiny_sac(), rng);
+  const SliderD d;
+  const auto p = lirf::draw_positives(env, 4, rng);
+  std::vector<MiniDoor::State> n;
+  for (int i = 0; i < 3; ++i) {
+    env.reset(rng);
+    n.push_back(env.state());
+  }
+  lirf::IrfRefreshConfig cfg;
+  cfg.every = 2;
+  cfg.steps = 2 * MiniDoor::Probe::horizon;
+  cfg.recent = 3;
+  lirf::IrfRefresh<World, TinyProbe, SliderD> refresh(pi_r, d, p, n, cfg, rng.split());
+  std::vector<MiniDoor::State> outcomes;
+  for (int k = 0; k < 5; ++k) {
+    env.reset(rng);
+    outcomes.push_back(env.state());
+    refresh.after_episode(env, outcomes.back());
+  }
+  CHECK(refresh.stats().outcomes == 5);
+  CHECK(refresh.stats().refreshes == 2);         // after outcomes 2 and 4
+  CHECK(refresh.stats().probe_episodes == 4);    // two whole probe episodes each
+  CHECK(pi_r.steps() == 2 * cfg.steps);
+  // The ring holds outcomes 3, 4, 5 (the first two were overwritten in place).
+  const std::vector<MiniDoor::State> ring{outcomes[3], outcomes[4], outcomes[2]};
+  CHECK(refresh.recent_outcomes() == ring);
+  lirf::IrfRefreshConfig bad = cfg;
+  bad.steps = 0;
+  CHECK(contains(error_text([&] { lirf::IrfRefresh<World, TinyProbe, SliderD>(pi_r, d, p, n, bad, lirf::Rng(1)); }),
+                 "steps"));
+  CHECK(contains(error_text([&] { lirf::IrfRefresh<World, TinyProbe, SliderD>(pi_r, d, p, {}, cfg, lirf::Rng(1)); }),
+                 "negative"));
+}
+
+TEST_CASE("a refreshed stage 4 trains a copy of pi R and keeps stage 3's") {
+  World env;
+  auto cfg = tiny_pipeline(9);
+  cfg.irf_refresh.every = 3;
+  cfg.irf_refresh.steps = 2 * MiniDoor::Probe::horizon;
+  TinyLirf lirf(env, cfg);
+  lirf.run_vice();
+  lirf.run_negatives();
+  lirf.run_irf();
+  const auto stage3 = learned_numbers(lirf.probe_policy());
+  lirf.run_lirf();
+  CHECK(lirf.lirf_stats().episodes == 30);
+  CHECK(lirf.refresh_stats().outcomes == 30);
+  CHECK(lirf.refresh_stats().refreshes == 10);
+  CHECK(lirf.refresh_stats().probe_episodes == 20);
+  CHECK(learned_numbers(lirf.stage3_probe_policy()) == stage3);
+  CHECK(learned_numbers(lirf.probe_policy()) != stage3);
+  CHECK(lirf.probe_policy().steps() == 10 * cfg.irf_refresh.steps);  // its own counter: a fresh replay
+  // Without refresh, probe_policy() stays stage 3's.
+  World env2;
+  TinyLirf fixed(env2, tiny_pipeline(9));
+  fixed.run();
+  CHECK(learned_numbers(fixed.probe_policy()) == stage3);
+  CHECK(fixed.refresh_stats().refreshes == 0);
+  // A fixed (scripted) probe cannot be refreshed.
+  using Manual = lirf::testing::ConstantPolicy<Vec<4>, Vec<1>>;
+  CHECK(contains(error_text([&] { lirf::Lirf<World, TinyTask, TinyVice, Manual>(env, cfg, Manual{Vec<1>(0.7f)}); }),
+                 "irf_refresh needs a learned probe"));
 }
 
 TEST_CASE("same seed gives a bit identical pipeline and another seed does not") {
@@ -871,6 +954,43 @@ TEST_CASE("a pipeline resumed from any stage checkpoint matches an uninterrupted
     CHECK(second.positives() == full.positives());
     CHECK(second.negatives() == full.negatives());
     CHECK(second.irf_report().positive_episodes == full.irf_report().positive_episodes);
+  }
+  // With a refreshing stage 4 too: the refreshed pi_R starts from stage 3's networks alone.
+  {
+    auto rcfg = tiny_pipeline(5);
+    rcfg.irf_refresh.every = 2;
+    rcfg.irf_refresh.steps = 3;
+    World env4;
+    TinyLirf whole(env4, rcfg);
+    whole.run(dir.path / "refreshed.ckpt");
+    World env5;
+    TinyLirf again(env5, rcfg);
+    again.load(dir.path / "irf.ckpt");
+    again.run();
+    CHECK(learned_numbers(again.task_policy()) == learned_numbers(whole.task_policy()));
+    CHECK(learned_numbers(again.probe_policy()) == learned_numbers(whole.probe_policy()));
+    CHECK(again.refresh_stats().probe_episodes == whole.refresh_stats().probe_episodes);
+    World env6;
+    TinyLirf reloaded(env6, rcfg);
+    reloaded.load(dir.path / "refreshed.ckpt");
+    CHECK(learned_numbers(reloaded.probe_policy()) == learned_numbers(whole.probe_policy()));
+    CHECK(learned_numbers(reloaded.stage3_probe_policy()) == learned_numbers(whole.stage3_probe_policy()));
+    CHECK(reloaded.refresh_stats().refreshes == whole.refresh_stats().refreshes);
+  }
+  // load(path, last) restores no stage after `last`: stage 4 runs again, here as before.
+  {
+    World env7;
+    TinyLirf redo(env7, tiny_pipeline(5));
+    redo.load(dir.path / "after.ckpt", lirf::Stage::irf);
+    CHECK(redo.stages_done() == lirf::Stage::irf);
+    CHECK(redo.lirf_stats().episodes == 0);
+    redo.run();
+    CHECK(learned_numbers(redo.task_policy()) == learned_numbers(full.task_policy()));
+    World env8;
+    TinyLirf early(env8, tiny_pipeline(5));
+    early.load(dir.path / "after.ckpt", lirf::Stage::vice);
+    CHECK(early.stages_done() == lirf::Stage::vice);
+    CHECK(early.negatives().empty());
   }
   // The final checkpoint restores everything, and a finished pipeline has nothing left to run.
   World env3;

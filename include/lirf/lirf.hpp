@@ -3,6 +3,7 @@
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
 #include "lirf/core/history.hpp"
+#include "lirf/core/time_feature.hpp"
 #include "lirf/core/random.hpp"
 #include "lirf/core/types.hpp"
 #include "lirf/nn/adam.hpp"

@@ -56,6 +56,13 @@ concept InteractiveEnvironment = ActionableEnvironment<E> && requires(E& e) {
 
 template <class E> using ProbeOf = std::remove_cvref_t<decltype(std::declval<E&>().probe())>;
 
+// What a wrapper (History, TimeFeature) calls its State: the wrapped world's, or an empty tag
+// when the world is not actionable (its state() and restore() are then not available).
+struct NoState {};
+template <class E> struct wrapped_state { using type = NoState; };
+template <ActionableEnvironment E> struct wrapped_state<E> { using type = typename E::State; };
+template <class E> using WrappedState = typename wrapped_state<E>::type;
+
 // Something that maps an observation to an action. `deterministic` asks for the mode.
 // A policy names its Observation and Action types: Eigen's converting constructors would
 // otherwise let a policy for another observation size look callable.

@@ -48,11 +48,7 @@ class History {
   Env& base() { return env_; }
 
   // Actionable: a state is the world's; restoring starts a fresh history from it.
-  struct NoState {};
-  using State = typename decltype([] {
-    if constexpr (ActionableEnvironment<Env>) return std::type_identity<typename Env::State>{};
-    else return std::type_identity<NoState>{};
-  }())::type;
+  using State = WrappedState<Env>;
 
   auto state() const requires ActionableEnvironment<Env> { return env_.state(); }
   Observation restore(const State& s) requires ActionableEnvironment<Env> {

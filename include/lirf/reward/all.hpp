@@ -5,6 +5,7 @@
 #include "lirf/reward/gaifo.hpp"
 #include "lirf/reward/gt_reward.hpp"
 #include "lirf/reward/irf.hpp"
+#include "lirf/reward/irf_refresh.hpp"
 #include "lirf/reward/lirf.hpp"
 #include "lirf/reward/negatives.hpp"
 #include "lirf/reward/pipeline.hpp"

@@ -19,9 +19,15 @@
 // pi_T for stage 4 is a separate agent: with LirfStart::fine_tune it starts from pi_T^0's
 // networks, optimiser moments and temperature (not its replay buffer: its stored rewards are
 // VICE's); with LirfStart::from_scratch it starts untrained.
+//
+// cfg.irf_refresh (off by default) lets a copy of pi_R keep learning during stage 4 on P
+// against N and pi_T's latest outcomes (irf_refresh.hpp); load(path, Stage::irf) re-runs stage 4
+// of a finished checkpoint, e.g. with or without it.
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,6 +35,7 @@
 #include "lirf/core/error.hpp"
 #include "lirf/reward/checkpointing.hpp"
 #include "lirf/reward/irf.hpp"
+#include "lirf/reward/irf_refresh.hpp"
 #include "lirf/reward/lirf.hpp"
 #include "lirf/reward/negatives.hpp"
 #include "lirf/reward/vice.hpp"
@@ -61,6 +68,7 @@ struct LirfPipelineConfig {
   bool replace_destroyed_positives = false;  // ground-truth example keeping (IRF consumption count)
   long lirf_steps = 100'000;         // stage 4, environment steps
   LirfConfig lirf;
+  IrfRefreshConfig irf_refresh;      // stage 4: pi_R keeps learning on pi_T's outcomes (off: every = 0)
   LirfStart start = LirfStart::fine_tune;
   SacConfig task_sac;
   SacConfig probe_sac;
@@ -77,6 +85,7 @@ struct LirfPipelineConfig {
     require(lirf_steps >= 0, w, "lirf_steps must be >= 0", lirf_steps);
     vice.validate();
     lirf.validate();
+    irf_refresh.validate();
     task_sac.validate();
     probe_sac.validate();
   }
@@ -143,7 +152,11 @@ class Lirf {
       : env_(env), cfg_((cfg.validate(), cfg)),
         task0_(pipeline_detail::make<TaskAgent>(cfg_.task_sac, pipeline_detail::mix(cfg_.seed, 1))),
         vice_(pipeline_detail::make<ViceT>(cfg_.vice, pipeline_detail::mix(cfg_.seed, 2))), probe_(std::move(probe)),
-        task_(pipeline_detail::make<TaskAgent>(cfg_.task_sac, pipeline_detail::mix(cfg_.seed, 4))) {}
+        task_(pipeline_detail::make<TaskAgent>(cfg_.task_sac, pipeline_detail::mix(cfg_.seed, 4))) {
+    if (cfg_.irf_refresh.enabled() && !learned_probe)
+      throw Error("Lirf", "irf_refresh needs a learned probe, not a fixed policy",
+                  "every = " + to_text(cfg_.irf_refresh.every));
+  }
 
   Stage stages_done() const { return done_; }
   void on_episode(EpisodeCallback cb) { on_episode_ = std::move(cb); }
@@ -183,11 +196,26 @@ class Lirf {
     done_ = Stage::irf;
   }
 
-  // Stage 4: pi_T against Eq. 2, fine-tuned from pi_T^0 or from scratch.
+  // Stage 4: pi_T against Eq. 2, fine-tuned from pi_T^0 or from scratch. With irf_refresh,
+  // a copy of stage 3's pi_R keeps learning on pi_T's outcomes (irf_refresh.hpp); stage 3's
+  // pi_R itself is kept as it was, and probe_policy() is the refreshed one from here on. The
+  // copy takes pi_R's networks, optimisers and temperature but not its replay buffer, which
+  // no checkpoint holds: so a run resumed after stage 3 refreshes exactly as an unbroken one.
   void run_lirf() {
     expect(Stage::irf, "run_lirf");
     Rng rng = stage_rng(Stage::lirf);
     if (cfg_.start == LirfStart::fine_tune) copy_learner(task0_, task_);
+    if constexpr (learned_probe) {
+      if (cfg_.irf_refresh.enabled()) {
+        start_refreshed_probe();
+        const auto r = train_lirf_refreshed(env_, task_, vice_.classifier(), *refreshed_, p_, n_, cfg_.lirf,
+                                            cfg_.irf_refresh, cfg_.lirf_steps, rng, callback(Stage::lirf));
+        lirf_stats_ = r.lirf;
+        refresh_stats_ = r.refresh;
+        done_ = Stage::lirf;
+        return;
+      }
+    }
     lirf_stats_ = train_lirf(env_, task_, vice_.classifier(), probe_, cfg_.lirf, cfg_.lirf_steps, rng,
                              callback(Stage::lirf));
     done_ = Stage::lirf;
@@ -231,20 +259,32 @@ class Lirf {
       w.put_int("lirf/episodes", lirf_stats_.episodes);
       w.put_scalar("lirf/mean_d_star", lirf_stats_.mean_d_star);
       w.put_scalar("lirf/last_d_star", lirf_stats_.last_d_star);
+      if constexpr (learned_probe) {
+        if (refreshed_) {
+          save_learner(w, "probe_refreshed", *refreshed_);
+          w.put_int("refresh/refreshes", refresh_stats_.refreshes);
+          w.put_int("refresh/probe_episodes", refresh_stats_.probe_episodes);
+          w.put_int("refresh/outcomes", refresh_stats_.outcomes);
+        }
+      }
     }
     w.write(path);
   }
 
   // Restores a pipeline saved by save(); the next run() continues after the last saved stage.
-  // Must be called on a pipeline that has not run yet (its networks are overwritten).
-  void load(const std::filesystem::path& path) {
+  // With `last`, restores no stage after it, so later stages run again (e.g. stage 4 with
+  // another configuration on the same D, N and pi_R). Must be called on a pipeline that has
+  // not run yet (its networks are overwritten).
+  void load(const std::filesystem::path& path, Stage last = Stage::lirf) {
     expect(Stage::none, "load");
+    const int upto = static_cast<int>(last);
+    if (upto < 0 || upto > 4) throw Error("Lirf::load(" + path.string() + ")", "last must be a Stage", to_text(upto));
     const CheckpointReader r(path);
     if (!r.has("lirf/kind") || r.get_string("lirf/kind") != "lirf-pipeline-1")
       throw Error("Lirf::load(" + path.string() + ")", "not a LIRF pipeline checkpoint", "");
     const std::int64_t k = r.get_int("lirf/stages_done");
     if (k < 0 || k > 4) throw Error("Lirf::load(" + path.string() + ")", "stages_done out of range", to_text(k));
-    const auto stage = static_cast<Stage>(k);
+    const auto stage = static_cast<Stage>(std::min<std::int64_t>(k, upto));
     if (stage >= Stage::vice) {
       load_learner(r, "task0", task0_);
       load_learner(r, "classifier", vice_.classifier());
@@ -263,6 +303,15 @@ class Lirf {
       lirf_stats_.episodes = r.get_int("lirf/episodes");
       lirf_stats_.mean_d_star = r.get_scalar("lirf/mean_d_star");
       lirf_stats_.last_d_star = r.get_scalar("lirf/last_d_star");
+      if constexpr (learned_probe) {
+        if (r.has("refresh/refreshes")) {
+          start_refreshed_probe();
+          load_learner(r, "probe_refreshed", *refreshed_);
+          refresh_stats_.refreshes = r.get_int("refresh/refreshes");
+          refresh_stats_.probe_episodes = r.get_int("refresh/probe_episodes");
+          refresh_stats_.outcomes = r.get_int("refresh/outcomes");
+        }
+      }
     }
     done_ = stage;
   }
@@ -271,13 +320,20 @@ class Lirf {
   Env& env() { return env_; }
   TaskAgent& initial_task_policy() { return task0_; }  // pi_T^0 (VICE)
   TaskAgent& task_policy() { return task_; }           // pi_T (LIRF)
-  ProbeAgent& probe_policy() { return probe_; }        // pi_R
+  // pi_R: stage 3's, or after a refreshed stage 4 the one that kept learning.
+  ProbeAgent& probe_policy() {
+    if constexpr (learned_probe)
+      if (refreshed_) return *refreshed_;
+    return probe_;
+  }
+  ProbeAgent& stage3_probe_policy() { return probe_; }  // pi_R as stage 3 left it
   const ClassifierType& classifier() const { return vice_.classifier(); }  // D
   ViceT& vice() { return vice_; }
   const std::vector<State>& positives() const { return p_; }
   const std::vector<State>& negatives() const { return n_; }
   const IrfReport& irf_report() const { return irf_report_; }
   const LirfRewardStats& lirf_stats() const { return lirf_stats_; }
+  const IrfRefreshStats& refresh_stats() const { return refresh_stats_; }
   Rng stage_rng(Stage s) const { return Rng(pipeline_detail::mix(cfg_.seed, 100 + static_cast<std::uint64_t>(s))); }
 
  private:
@@ -285,6 +341,12 @@ class Lirf {
     if (done_ != before)
       throw Error(std::string("Lirf::") + what, std::string("needs stage '") + stage_name(before) + "' done last",
                   stage_name(done_));
+  }
+  void start_refreshed_probe() {
+    if constexpr (learned_probe) {
+      refreshed_.emplace(pipeline_detail::make<ProbeAgent>(cfg_.probe_sac, pipeline_detail::mix(cfg_.seed, 5)));
+      copy_learner(probe_, *refreshed_);
+    }
   }
   auto callback(Stage s) {
     return [this, s](const EpisodeInfo& info) {
@@ -302,6 +364,8 @@ class Lirf {
   Stage done_ = Stage::none;
   IrfReport irf_report_;
   LirfRewardStats lirf_stats_;
+  std::optional<ProbeAgent> refreshed_;  // stage 4's learning copy of pi_R (irf_refresh only)
+  IrfRefreshStats refresh_stats_;
   EpisodeCallback on_episode_;
 };
 

@@ -1,0 +1,95 @@
+// door_manual_irf: the Manual IRF baseline on the door, with the time left in the observation.
+// Takes D from a door_locking checkpoint (stages 1-3 done), then trains a task policy from
+// scratch against Eq. 2 with the world's scripted probe (grip the pull handle, pull back) in
+// place of the learned pi_R, on TimeFeature<History<DoorLock, 2>>; evaluates LIRF and
+// LIRF+Verify (the same scripted probe verifies) over 100 episodes.
+//
+// It separates the two halves of LIRF: how well Eq. 2 trains a task policy when the probe is
+// sound, and (by comparison with door_locking) what the learned pi_R costs.
+//
+//   door_manual_irf [--seed N] [--checkpoint FILE] [--steps N]
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "lirf/envs/bullet/door.hpp"
+#include "lirf/io/progress.hpp"
+#include "lirf/lirf.hpp"
+#include "lirf/reward/all.hpp"
+
+namespace {
+
+using Stage13 = lirf::History<lirf::envs::DoorLock, 2>;  // the world door_locking's D came from
+using World = lirf::TimeFeature<Stage13>;
+
+// The scripted probe reads the newest frame of the probe's history (the first 17 entries).
+struct ManualProbe {
+  using Observation = lirf::ProbeOf<World>::Observation;
+  using Action = lirf::ProbeOf<World>::Action;
+  lirf::envs::DoorLockScriptedProbe probe;
+  Action act(const Observation& o, lirf::Rng& rng, bool deterministic) const {
+    return probe.act(o.head<lirf::envs::DoorLock::Probe::Observation::RowsAtCompileTime>(), rng, deterministic);
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  std::uint64_t seed = 1;
+  std::filesystem::path ckpt = "door_locking_out/door_locking.ckpt";
+  long steps = 300'000;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (i + 1 >= argc) throw lirf::Error("door_manual_irf", "option needs a value", a);
+    if (a == "--seed") seed = std::stoull(argv[++i]);
+    else if (a == "--checkpoint") ckpt = argv[++i];
+    else if (a == "--steps") steps = std::stol(argv[++i]);
+    else throw lirf::Error("door_manual_irf", "unknown option", a);
+  }
+  lirf::require(steps > 0, "door_manual_irf", "--steps must be positive", steps);
+  const auto t0 = std::chrono::steady_clock::now();
+
+  // D: stage 1 of a door_locking run with the same seed.
+  lirf::LirfPipelineConfig cfg;
+  cfg.seed = seed;
+  cfg.positives = 110;
+  cfg.task_sac.buffer_size = steps;
+  cfg.task_sac.learning_starts = 1000;
+  Stage13 stage13_world;
+  lirf::Lirf<Stage13> stages(stage13_world, cfg);
+  stages.load(ckpt, lirf::Stage::vice);
+  std::fprintf(stderr, "D from %s (seed %llu)\n", ckpt.c_str(), static_cast<unsigned long long>(seed));
+
+  // Stage 4 with the scripted probe: the Manual IRF baseline.
+  World world;
+  lirf::Rng rng(seed + 200);
+  lirf::DefaultTaskSac<World> pi_t(cfg.task_sac, rng);
+  ManualProbe probe;
+  lirf::Progress progress("manual-irf lirf", steps);
+  double recent = 0;
+  const auto stats = lirf::train_lirf(world, pi_t, stages.classifier(), probe, cfg.lirf, steps, rng,
+                                      [&](const lirf::EpisodeInfo& e) {
+                                        recent = e.episode == 1 ? e.ret : 0.9 * recent + 0.1 * e.ret;
+                                        progress.update(e.step, {{"return", recent}});
+                                      });
+  progress.finish();
+
+  // Evaluation: ground truth from here on.
+  World eval_world;
+  lirf::Rng eval_rng(seed + 7777);
+  const auto plain = lirf::evaluate(eval_world, pi_t, 100, eval_rng);
+  const auto verify = lirf::evaluate_verify(eval_world, pi_t, probe, stages.classifier(), 100, eval_rng);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("| Manual IRF, time-aware door | success (100 episodes) |\n|---|---|\n");
+  std::printf("| LIRF | %.3f |\n| LIRF+Verify | %.3f (mean %.2f iterations) |\n", plain.success_rate,
+              verify.success_rate, verify.mean_iterations);
+  std::printf("\nmean D(o*) in training %.3f over %ld episodes; %.0f s, seed %llu\n", stats.mean_d_star,
+              stats.episodes, seconds, static_cast<unsigned long long>(seed));
+  std::printf("door_manual_irf lirf=%.3f lirf_verify=%.3f seconds=%.0f\n", plain.success_rate, verify.success_rate,
+              seconds);
+  return 0;
+} catch (const lirf::Error& e) {
+  std::fprintf(stderr, "door_manual_irf: %s\n", e.what());
+  return 1;
+}
