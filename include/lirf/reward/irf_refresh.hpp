@@ -60,7 +60,6 @@ class IrfRefresh {
     require(!p_.empty(), "IrfRefresh", "need at least one positive example", p_.size());
     require(!n_.empty(), "IrfRefresh", "need at least one negative example", n_.size());
     recent_.reserve(static_cast<std::size_t>(cfg_.recent));
-    training_n_.reserve(n_.size() + recent_.capacity());
   }
 
   // One finished task episode: `s_T` is its outcome. Refreshes pi_R (moving `world`) when due.
@@ -73,9 +72,9 @@ class IrfRefresh {
 
   // One refresh round: `steps` probe steps of Eq. 1 on P against N and the recent outcomes.
   void refresh(World& world) {
-    training_n_.assign(n_.begin(), n_.end());
-    training_n_.insert(training_n_.end(), recent_.begin(), recent_.end());
-    IrfPomdp<World> irf(world, p_, training_n_);
+    std::vector<State> negatives = n_;  // the IRF POMDP owns its examples
+    negatives.insert(negatives.end(), recent_.begin(), recent_.end());
+    IrfPomdp<World> irf(world, p_, std::move(negatives));
     IrfReward<C> reward(d_);
     train(irf, pi_r_, reward, cfg_.steps, rng_);
     ++stats_.refreshes;
@@ -89,7 +88,7 @@ class IrfRefresh {
   ProbeAgent& pi_r_;
   const C& d_;
   IrfRefreshConfig cfg_;
-  std::vector<State> p_, n_, recent_, training_n_;
+  std::vector<State> p_, n_, recent_;
   Rng rng_;
   IrfRefreshStats stats_;
 };

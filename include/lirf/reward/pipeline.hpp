@@ -205,6 +205,7 @@ class Lirf {
     expect(Stage::irf, "run_lirf");
     Rng rng = stage_rng(Stage::lirf);
     if (cfg_.start == LirfStart::fine_tune) copy_learner(task0_, task_);
+    bool refreshed = false;
     if constexpr (learned_probe) {
       if (cfg_.irf_refresh.enabled()) {
         start_refreshed_probe();
@@ -212,12 +213,12 @@ class Lirf {
                                             cfg_.irf_refresh, cfg_.lirf_steps, rng, callback(Stage::lirf));
         lirf_stats_ = r.lirf;
         refresh_stats_ = r.refresh;
-        done_ = Stage::lirf;
-        return;
+        refreshed = true;
       }
     }
-    lirf_stats_ = train_lirf(env_, task_, vice_.classifier(), probe_, cfg_.lirf, cfg_.lirf_steps, rng,
-                             callback(Stage::lirf));
+    if (!refreshed)
+      lirf_stats_ = train_lirf(env_, task_, vice_.classifier(), probe_, cfg_.lirf, cfg_.lirf_steps, rng,
+                               callback(Stage::lirf));
     done_ = Stage::lirf;
   }
 
