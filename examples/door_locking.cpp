@@ -2,8 +2,12 @@
 //   1. VICE: a single-frame classifier D and a first task policy pi_T^0 from 110 locked doors
 //   2. negatives: the final states of pi_T^0's rollouts
 //   3. IRF: a probe policy pi_R that pulls the door so that D(o*) tells locked from not
-//   4. LIRF: the task policy trained (from scratch) against D(o_t) + lambda D(o*) at the last step
+//   4. LIRF: the task policy, fine-tuned from pi_T^0, against D(o_t) + lambda D(o*) at the last
+//      step, while a copy of pi_R keeps learning on its outcomes (irf_refresh.hpp)
 // then evaluates VICE, LIRF, LIRF+Verify (and, with --gt, the GT-state baseline) over 100 episodes.
+// LIRF+Verify claims success when D(o*) > 0.5 (Alg. 2); the table also gives it, and the IRF
+// accuracy, at a threshold calibrated on pi_R's outcomes from P and N (no ground truth;
+// threshold.hpp).
 // A checkpoint is written after every stage; a second run resumes after the last finished one.
 //
 //   door_locking [--seed N] [--out DIR] [--fresh] [--redo STAGE] [--gt] [--scale F]
@@ -141,6 +145,7 @@ int main(int argc, char** argv) try {
   World eval_world;
   const auto vice = lirf::evaluate(eval_world, lirf.initial_task_policy(), episodes, eval_rng);
   const auto plain = lirf::evaluate(eval_world, lirf.task_policy(), episodes, eval_rng);
+  lirf::Rng verify_rng = eval_rng;  // the calibrated Verify below starts from the same draws
   const auto verify = lirf::evaluate_verify(eval_world, lirf.task_policy(), lirf.probe_policy(), lirf.classifier(),
                                             episodes, eval_rng);
   // IRF accuracy on fresh examples: new locked doors and new pi_T^0 outcomes, balanced.
@@ -151,8 +156,24 @@ int main(int argc, char** argv) try {
   const auto irf = lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, eval_rng);
   const auto passive = lirf::evaluate_single_frame(eval_world, lirf.classifier(), examples);
 
-  std::fprintf(stderr, "[eval] VICE %.3f  LIRF %.3f  LIRF+Verify %.3f  IRF accuracy %.3f (single frame %.3f)\n",
-               vice.success_rate, plain.success_rate, verify.success_rate, irf.accuracy, passive.accuracy);
+  // The verdict threshold calibrated on pi_R's outcomes from P and N (no ground truth;
+  // threshold.hpp): D sits near 0.5 on closed doors, so at 0.5 a quarter of locked doors read as
+  // failures.
+  lirf::Rng calibration_rng(opt.seed + 6666);
+  const lirf::ThresholdCalibration tau = lirf.calibrate_threshold(calibration_rng);
+  lirf::VerifyConfig calibrated;
+  calibrated.threshold = tau.threshold;
+  const auto verify_tau = lirf::evaluate_verify(eval_world, lirf.task_policy(), lirf.probe_policy(),
+                                                lirf.classifier(), episodes, verify_rng, calibrated);
+  lirf::Rng irf_tau_rng(opt.seed + 5555);
+  const auto irf_tau = lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, irf_tau_rng,
+                                          true, tau.threshold);
+
+  std::fprintf(stderr,
+               "[eval] VICE %.3f  LIRF %.3f  LIRF+Verify %.3f (at %.3f: %.3f)  IRF accuracy %.3f (at %.3f: %.3f; "
+               "single frame %.3f)\n",
+               vice.success_rate, plain.success_rate, verify.success_rate, tau.threshold, verify_tau.success_rate,
+               irf.accuracy, tau.threshold, irf_tau.accuracy, passive.accuracy);
 
   double gt_success = NAN;
   if (opt.gt) {
@@ -181,8 +202,12 @@ int main(int argc, char** argv) try {
   std::string table;
   char line[512];
   table += "| method | success (" + std::to_string(episodes) + " episodes) |\n|---|---|\n";
-  std::snprintf(line, sizeof line, "| VICE | %.3f |\n| LIRF | %.3f |\n| LIRF+Verify | %.3f (mean %.2f iterations) |\n",
-                vice.success_rate, plain.success_rate, verify.success_rate, verify.mean_iterations);
+  std::snprintf(line, sizeof line,
+                "| VICE | %.3f |\n| LIRF | %.3f |\n| LIRF+Verify | %.3f (mean %.2f iterations, false claims %.2f) |\n"
+                "| LIRF+Verify, calibrated D(o*) > %.3f | %.3f (mean %.2f iterations, false claims %.2f) |\n",
+                vice.success_rate, plain.success_rate, verify.success_rate, verify.mean_iterations,
+                verify.false_claim_rate, tau.threshold, verify_tau.success_rate, verify_tau.mean_iterations,
+                verify_tau.false_claim_rate);
   table += line;
   if (opt.gt) {
     std::snprintf(line, sizeof line, "| GT-state reward | %.3f |\n", gt_success);
@@ -193,6 +218,12 @@ int main(int argc, char** argv) try {
                 "positives destroyed by the probe %d/%d |\n",
                 irf.accuracy, irf.positive_accuracy, irf.negative_accuracy, passive.accuracy, irf.positives_destroyed,
                 irf.positives);
+  table += line;
+  std::snprintf(line, sizeof line,
+                "| IRF at the calibrated threshold %.3f | accuracy %.3f (positives %.3f, negatives %.3f); "
+                "on P and N, where it was chosen: %.3f of P above, %.3f of N at or below |\n",
+                tau.threshold, irf_tau.accuracy, irf_tau.positive_accuracy, irf_tau.negative_accuracy,
+                tau.positive_rate, tau.negative_rate);
   table += line;
   if (refreshed) {
     std::snprintf(line, sizeof line,
@@ -210,8 +241,11 @@ int main(int argc, char** argv) try {
     std::fputs(table.c_str(), f);
     std::fclose(f);
   }
-  std::printf("door_locking vice=%.3f lirf=%.3f lirf_verify=%.3f irf_accuracy=%.3f gt_state=%.3f seconds=%.0f\n",
-              vice.success_rate, plain.success_rate, verify.success_rate, irf.accuracy, gt_success, total_seconds);
+  std::printf(
+      "door_locking vice=%.3f lirf=%.3f lirf_verify=%.3f irf_accuracy=%.3f gt_state=%.3f threshold=%.3f "
+      "lirf_verify_calibrated=%.3f irf_accuracy_calibrated=%.3f seconds=%.0f\n",
+      vice.success_rate, plain.success_rate, verify.success_rate, irf.accuracy, gt_success, tau.threshold,
+      verify_tau.success_rate, irf_tau.accuracy, total_seconds);
   return 0;
 } catch (const lirf::Error& e) {
   std::fprintf(stderr, "door_locking: %s\n", e.what());

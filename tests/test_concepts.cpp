@@ -89,6 +89,10 @@ static_assert(lirf::InteractiveEnvironment<lirf::TimeFeature<lirf::History<Coin,
 static_assert(!lirf::ActionableEnvironment<lirf::TimeFeature<lirf::Pendulum>>);
 static_assert(std::same_as<lirf::TimeFeature<lirf::History<Coin, 3>>::Observation, lirf::Vec<7>>);
 static_assert(std::same_as<lirf::FrameOf<lirf::TimeFeature<lirf::History<Coin, 3>>>, lirf::Vec<2>>);
+// ProbeClock::none: the task view gains the clock, the probe view is the wrapped world's own.
+static_assert(std::same_as<lirf::ProbeOf<lirf::TimeFeature<lirf::History<Coin, 3>, lirf::ProbeClock::none>>,
+                           lirf::ProbeOf<lirf::History<Coin, 3>>>);
+static_assert(std::same_as<lirf::TimeFeature<lirf::History<Coin, 3>, lirf::ProbeClock::none>::Observation, lirf::Vec<7>>);
 
 TEST_CASE("History stacks the last H observations newest first and refills on reset and restore") {
   lirf::Rng rng(1);
@@ -142,4 +146,18 @@ TEST_CASE("TimeFeature appends the time left and ends the episode at the horizon
   CHECK(probe.step(lirf::Vec<1>(0)).observation == lirf::Vec<3>(1, 1, 0.5f));
   CHECK(probe.step(lirf::Vec<1>(0)).terminal);
   CHECK(env.elapsed() == 0);
+}
+
+TEST_CASE("TimeFeature with ProbeClock none hands out the wrapped world's probe view") {
+  lirf::Rng rng(3);
+  lirf::TimeFeature<lirf::History<Coin, 2>, lirf::ProbeClock::none> env;
+  env.restore(Coin::State(1, 1, 1));
+  env.step(lirf::Vec<1>(2));
+  auto probe = env.probe();
+  static_assert(std::same_as<decltype(probe)::Observation, lirf::Vec<2>>);
+  CHECK(probe.reset(rng) == lirf::Vec<2>(1, 1));  // the probe's own two frames, no time entry
+  const auto s = probe.step(lirf::Vec<1>(0));
+  CHECK(s.observation == lirf::Vec<2>(1, 1));
+  CHECK_FALSE(s.terminal);  // the probe loop, not a clock, ends the probe episode
+  CHECK(env.elapsed() == 1);  // probing does not touch the task clock
 }

@@ -10,8 +10,13 @@
 // rather than a truncation (Pardo et al., "Time Limits in Reinforcement Learning", 2018).
 //
 // The wrapper forwards everything else (state, restore, success, the probe, frame) to Env, so it
-// composes with History: TimeFeature<History<DoorLock, 2>>. The probe gets a clock of its own.
-// restore() and refresh() restart the clock: they start a new episode from the world as it is.
+// composes with History: TimeFeature<History<DoorLock, 2>>. restore() and refresh() restart the
+// clock: they start a new episode from the world as it is.
+//
+// The probe: ProbeClock::own gives it a clock of its own (TimeFeature of Env's probe view);
+// ProbeClock::none leaves Env's probe view as it is. Eq. 1 pays the probe at every step, so its
+// reward is Markov without time, and a probe trained on Env (without the wrapper) can then be used
+// with a time-aware task policy.
 #include <concepts>
 #include <type_traits>
 #include <utility>
@@ -20,7 +25,9 @@
 
 namespace lirf {
 
-template <Environment Env>
+enum class ProbeClock { own, none };
+
+template <Environment Env, ProbeClock Clock = ProbeClock::own>
 class TimeFeature {
  public:
   using Base = Env;
@@ -59,7 +66,10 @@ class TimeFeature {
   Observation restore(const State& s) requires ActionableEnvironment<Env> { return start(env_.restore(s)); }
   bool success() const requires ActionableEnvironment<Env> { return env_.success(); }
   State sample_success(Rng& rng) requires ActionableEnvironment<Env> { return env_.sample_success(rng); }
-  auto probe() requires InteractiveEnvironment<Env> { return TimeFeature<ProbeOf<Env>>(env_.probe()); }
+  auto probe() requires InteractiveEnvironment<Env> {
+    if constexpr (Clock == ProbeClock::own) return TimeFeature<ProbeOf<Env>>(env_.probe());
+    else return env_.probe();
+  }
 
  private:
   Observation start(const typename Env::Observation& o) {

@@ -9,5 +9,6 @@
 #include "lirf/reward/lirf.hpp"
 #include "lirf/reward/negatives.hpp"
 #include "lirf/reward/pipeline.hpp"
+#include "lirf/reward/threshold.hpp"
 #include "lirf/reward/verify.hpp"
 #include "lirf/reward/vice.hpp"

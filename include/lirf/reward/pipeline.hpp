@@ -38,6 +38,7 @@
 #include "lirf/reward/irf_refresh.hpp"
 #include "lirf/reward/lirf.hpp"
 #include "lirf/reward/negatives.hpp"
+#include "lirf/reward/threshold.hpp"
 #include "lirf/reward/vice.hpp"
 #include "lirf/rl/loop.hpp"
 #include "lirf/rl/sac.hpp"
@@ -315,6 +316,14 @@ class Lirf {
       }
     }
     done_ = stage;
+  }
+
+  // The verdict threshold that best separates probe_policy()'s outcomes on P from those on N
+  // (threshold.hpp), for VerifyConfig::threshold. Moves the world; reads no ground truth.
+  ThresholdCalibration calibrate_threshold(Rng& rng) {
+    if (done_ < Stage::irf)
+      throw Error("Lirf::calibrate_threshold", "needs stage 'irf' done", stage_name(done_));
+    return lirf::calibrate_threshold(env_, probe_policy(), vice_.classifier(), p_, n_, rng);
   }
 
   const LirfPipelineConfig& config() const { return cfg_; }
