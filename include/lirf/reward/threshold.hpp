@@ -10,9 +10,9 @@
 //
 // calibrate_threshold() runs pi_R from every sigma in P (the user's positives) and in N (pi_T^0's
 // outcomes) and returns the threshold that best separates the two sets of D(o*): the largest
-// balanced accuracy, and of the thresholds that reach it the middle one. It reads no ground
-// truth: P and N are the labels LIRF already has. Pass the result to VerifyConfig::threshold
-// (and to evaluate_irf to score the verdict Verify will use).
+// balanced accuracy, and of the thresholds that reach it the middle one (the upper of two). It
+// reads no ground truth: P and N are the labels LIRF already has. Pass the result to
+// VerifyConfig::threshold (and to evaluate_irf to score the verdict Verify will use).
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -48,16 +48,16 @@ inline ThresholdCalibration best_threshold(const std::vector<Scalar>& positives,
             positive ? "positive scores must be in [0, 1]" : "negative scores must be in [0, 1]", s);
   std::sort(all.begin(), all.end());
 
-  // Sweep the candidates upwards; below candidate k lie the first `below` scores.
+  // Sweep upwards: at each candidate, pos_below and neg_below count the scores under it.
   const double np = static_cast<double>(positives.size()), nn = static_cast<double>(negatives.size());
-  std::vector<std::pair<double, ThresholdCalibration>> candidates;
+  std::vector<ThresholdCalibration> candidates;
   double pos_below = 0, neg_below = 0;
   auto add = [&](Scalar t) {
     ThresholdCalibration c;
     c.threshold = t;
     c.positive_rate = (np - pos_below) / np;
     c.negative_rate = neg_below / nn;
-    candidates.emplace_back(c.balanced_accuracy(), c);
+    candidates.push_back(c);
   };
   add(Scalar(0));
   for (std::size_t i = 0; i < all.size(); ++i) {
@@ -67,10 +67,10 @@ inline ThresholdCalibration best_threshold(const std::vector<Scalar>& positives,
     if (all[i].first < Scalar(1)) add(all[i].first + (next - all[i].first) / 2);
   }
   double best = 0;
-  for (const auto& [acc, c] : candidates) best = std::max(best, acc);
+  for (const auto& c : candidates) best = std::max(best, c.balanced_accuracy());
   std::vector<ThresholdCalibration> tied;
-  for (const auto& [acc, c] : candidates)
-    if (acc == best) tied.push_back(c);
+  for (const auto& c : candidates)
+    if (c.balanced_accuracy() == best) tied.push_back(c);
   // The rates as Alg. 2 will see them (a midpoint of two neighbouring floats may round onto one).
   ThresholdCalibration c = tied[tied.size() / 2];
   const auto above = [&](const std::vector<Scalar>& v) {
