@@ -41,10 +41,13 @@ int main(int argc, char** argv) try {
   long steps = 300'000;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (i + 1 >= argc) throw lirf::Error("door_manual_irf", "option needs a value", a);
-    if (a == "--seed") seed = std::stoull(argv[++i]);
-    else if (a == "--checkpoint") ckpt = argv[++i];
-    else if (a == "--steps") steps = std::stol(argv[++i]);
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw lirf::Error("door_manual_irf", "option needs a value", a);
+      return argv[++i];
+    };
+    if (a == "--seed") seed = std::stoull(value());
+    else if (a == "--checkpoint") ckpt = value();
+    else if (a == "--steps") steps = std::stol(value());
     else throw lirf::Error("door_manual_irf", "unknown option", a);
   }
   lirf::require(steps > 0, "door_manual_irf", "--steps must be positive", steps);
