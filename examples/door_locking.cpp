@@ -5,16 +5,18 @@
 //   4. LIRF: the task policy, fine-tuned from pi_T^0, against D(o_t) + lambda D(o*) at the last
 //      step, while a copy of pi_R keeps learning on its outcomes (irf_refresh.hpp)
 // then evaluates VICE, LIRF, LIRF+Verify (and, with --gt, the GT-state baseline) over 100 episodes.
-// LIRF+Verify claims success when D(o*) > 0.5 (Alg. 2); the table also gives it, and the IRF
-// accuracy, at a threshold calibrated on pi_R's outcomes from P and N (no ground truth;
-// threshold.hpp).
+// LIRF+Verify claims success when D(o*) > 0.5 (Alg. 2; --verdict least judges the least D over
+// pi_R's frames instead); the table also gives it, and the IRF accuracy, at a threshold
+// calibrated on pi_R's outcomes from P and N (no ground truth; threshold.hpp).
 // A checkpoint is written after every stage; a second run resumes after the last finished one.
 //
-//   door_locking [--seed N] [--out DIR] [--fresh] [--redo STAGE] [--gt] [--scale F]
+//   door_locking [--seed N] [--out DIR] [--fresh] [--redo STAGE] [--gt] [--scale F] [--verdict V]
 //   --redo STAGE runs STAGE (vice, negatives, irf, lirf) and those after it again, keeping
 //   the checkpoint's earlier stages (e.g. --redo lirf after changing stage 4's settings).
 //   --gt also trains the GT-state baseline (the same task budget again, ~+60% time).
 //   --scale multiplies every training budget (0.1 for a smoke run).
+//   --verdict final (default) or least: D* is D(o*) as in the paper, or the least D(o_t) over
+//   pi_R's frames (irf.hpp), for Eq. 2, Verify and the IRF figures alike.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -40,6 +42,7 @@ struct Options {
   bool fresh = false, gt = false;
   lirf::Stage redo = lirf::Stage::none;  // none: resume after the last finished stage
   double scale = 1.0;
+  lirf::IrfVerdict verdict = lirf::IrfVerdict::final_frame;
 };
 
 Options parse(int argc, char** argv) {
@@ -63,6 +66,12 @@ Options parse(int argc, char** argv) {
     }
     else if (a == "--gt") o.gt = true;
     else if (a == "--scale") o.scale = std::stod(value());
+    else if (a == "--verdict") {
+      const std::string v = value();
+      if (v == "least") o.verdict = lirf::IrfVerdict::least;
+      else if (v == "final") o.verdict = lirf::IrfVerdict::final_frame;
+      else throw lirf::Error("door_locking", "--verdict needs least or final", v);
+    }
     else throw lirf::Error("door_locking", "unknown option", a);
   }
   lirf::require(o.scale > 0 && std::isfinite(o.scale), "door_locking", "--scale must be > 0", o.scale);
@@ -85,6 +94,9 @@ lirf::LirfPipelineConfig config(const Options& o) {
   // pi_T starts from pi_T^0, and a copy of pi_R keeps learning on pi_T's outcomes so that pi_T
   // cannot settle on states the stage-3 pi_R misjudges (irf_refresh.hpp; README: measured).
   c.start = lirf::LirfStart::fine_tune;
+  // D* = D(o*) as in the paper unless --verdict least (the least D over the probe's frames:
+  // sounder, but stage 4 learned less with it; README).
+  c.lirf.verdict = o.verdict;
   c.irf_refresh.every = 10;   // task episodes between refreshes
   c.irf_refresh.steps = 100;  // two probe episodes each: 0.2 probe steps per task step
   c.irf_refresh.recent = 200;
@@ -146,14 +158,17 @@ int main(int argc, char** argv) try {
   const auto vice = lirf::evaluate(eval_world, lirf.initial_task_policy(), episodes, eval_rng);
   const auto plain = lirf::evaluate(eval_world, lirf.task_policy(), episodes, eval_rng);
   lirf::Rng verify_rng = eval_rng;  // the calibrated Verify below starts from the same draws
+  lirf::VerifyConfig at_half;
+  at_half.verdict = cfg.lirf.verdict;
   const auto verify = lirf::evaluate_verify(eval_world, lirf.task_policy(), lirf.probe_policy(), lirf.classifier(),
-                                            episodes, eval_rng);
+                                            episodes, eval_rng, at_half);
   // IRF accuracy on fresh examples: new locked doors and new pi_T^0 outcomes, balanced.
   auto examples = lirf::draw_positives(eval_world, episodes, eval_rng);
   const auto fresh_negatives =
       lirf::collect_negatives(eval_world, lirf.initial_task_policy(), episodes, eval_rng, cfg.negative_rollouts);
   examples.insert(examples.end(), fresh_negatives.begin(), fresh_negatives.end());
-  const auto irf = lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, eval_rng);
+  const auto irf = lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, eval_rng, true,
+                                      0.5f, cfg.lirf.verdict);
   const auto passive = lirf::evaluate_single_frame(eval_world, lirf.classifier(), examples);
 
   // The verdict threshold calibrated on pi_R's outcomes from P and N (no ground truth;
@@ -161,13 +176,13 @@ int main(int argc, char** argv) try {
   // failures.
   lirf::Rng calibration_rng(opt.seed + 6666);
   const lirf::ThresholdCalibration tau = lirf.calibrate_threshold(calibration_rng);
-  lirf::VerifyConfig calibrated;
+  lirf::VerifyConfig calibrated = at_half;
   calibrated.threshold = tau.threshold;
   const auto verify_tau = lirf::evaluate_verify(eval_world, lirf.task_policy(), lirf.probe_policy(),
                                                 lirf.classifier(), episodes, verify_rng, calibrated);
   lirf::Rng irf_tau_rng(opt.seed + 5555);
   const auto irf_tau = lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, irf_tau_rng,
-                                          true, tau.threshold);
+                                          true, tau.threshold, cfg.lirf.verdict);
 
   std::fprintf(stderr,
                "[eval] VICE %.3f  LIRF %.3f  LIRF+Verify %.3f (at %.3f: %.3f)  IRF accuracy %.3f (at %.3f: %.3f; "
@@ -195,7 +210,8 @@ int main(int argc, char** argv) try {
   lirf::IrfEvaluation irf3;
   if (refreshed) {
     lirf::Rng irf3_rng(opt.seed + 8888);
-    irf3 = lirf::evaluate_irf(eval_world, lirf.stage3_probe_policy(), lirf.classifier(), examples, irf3_rng);
+    irf3 = lirf::evaluate_irf(eval_world, lirf.stage3_probe_policy(), lirf.classifier(), examples, irf3_rng, true,
+                              0.5f, cfg.lirf.verdict);
   }
 
   const double total_seconds = seconds_since(t0);

@@ -359,3 +359,17 @@ TEST_CASE("over-turning the latch unlocks the door") {
   CHECK(world.latch_angle() > 40 * deg);
   CHECK_FALSE(world.success());
 }
+
+TEST_CASE("the probe does not see the latch") {
+  DoorLock a, b;
+  a.restore(closed_door(10));
+  b.restore(closed_door(55));
+  // The task view shows the cross turned by 45 degrees ...
+  CHECK((a.observe().tail<2>() - b.observe().tail<2>()).norm() > 1);
+  // ... the probe's view is the same for both: it has to pull to tell them apart.
+  const auto pa = a.probe().observe(), pb = b.probe().observe();
+  CHECK(pa.tail<2>().isZero());
+  CHECK(same_bits(pa, pb));
+  CHECK(pa.head<12>() == a.observe().head<12>());
+  CHECK(pa.segment<3>(12).isApprox(a.handle_position()));
+}

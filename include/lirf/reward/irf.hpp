@@ -19,6 +19,7 @@
 // it with a fresh sample_success() draw and counts it (the paper's "actionable positives
 // consumed"); it stands for the person who hands examples over and reads success() for that
 // count only.
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <utility>
@@ -45,6 +46,38 @@ FrameOf<World> run_probe(World& world, ProbePolicy& pi_r, Rng& rng, bool determi
     if (s.terminal) break;
   }
   return frame(world);
+}
+
+// How a probe rollout becomes the score D* that Eq. 2, Verify and the IRF figures read.
+//   final_frame  D(o*), the frame after the probe: the paper's choice.
+//   least        the least D(o_t) over the frames from before the probe's first step to o*. A
+//                door the probe was seen to pull open scores as open even if the probe pushed
+//                it shut again before its horizon ran out, which an imperfect pi_R does.
+enum class IrfVerdict { final_frame, least };
+
+inline void validate_verdict(IrfVerdict v, const char* where) {
+  const int k = static_cast<int>(v);
+  require(k == 0 || k == 1, where, "verdict must be IrfVerdict::final_frame or IrfVerdict::least", k);
+}
+
+// Runs pi_R as run_probe does and returns D* by `verdict`. The world is left as the probe left it.
+template <InteractiveEnvironment World, class ProbePolicy, class C>
+  requires PolicyFor<ProbePolicy, ProbeOf<World>> && Classifier<C, FrameOf<World>>
+Scalar probe_verdict(World& world, ProbePolicy& pi_r, const C& d, Rng& rng, bool deterministic = true,
+                     IrfVerdict verdict = IrfVerdict::final_frame) {
+  validate_verdict(verdict, "probe_verdict");
+  if (verdict == IrfVerdict::final_frame) return d.probability(run_probe(world, pi_r, rng, deterministic));
+  auto probe = world.probe();
+  if constexpr (requires { pi_r.begin_episode(); }) pi_r.begin_episode();
+  auto o = probe.reset(rng);
+  Scalar least = d.probability(frame(world));
+  for (int t = 0; t < ProbeOf<World>::horizon; ++t) {
+    const auto s = probe.step(pi_r.act(o, rng, deterministic));
+    o = s.observation;
+    least = std::min(least, d.probability(frame(world)));
+    if (s.terminal) break;
+  }
+  return least;
 }
 
 // Eq. 1, one step: the reward for frame o_t when sigma was drawn from P (positive) or N.
@@ -243,19 +276,21 @@ struct Tally {
 };
 }  // namespace irf_detail
 
-// Classifies each example by running pi_R from it and judging o*, as the paper's Metrics
-// section defines; the label is the world's success() at sigma.
+// Classifies each example by running pi_R from it and judging o* (or, with IrfVerdict::least,
+// the probe's least D), as the paper's Metrics section defines; the label is the world's
+// success() at sigma.
 template <InteractiveEnvironment World, class ProbePolicy, class C>
   requires PolicyFor<ProbePolicy, ProbeOf<World>> && Classifier<C, FrameOf<World>>
 IrfEvaluation evaluate_irf(World& world, ProbePolicy& pi_r, const C& d,
                            const std::vector<typename World::State>& examples, Rng& rng, bool deterministic = true,
-                           Scalar threshold = Scalar(0.5)) {
+                           Scalar threshold = Scalar(0.5), IrfVerdict verdict = IrfVerdict::final_frame) {
   require(!examples.empty(), "evaluate_irf", "no examples to classify", examples.size());
+  validate_verdict(verdict, "evaluate_irf");
   irf_detail::Tally tally;
   for (const auto& sigma : examples) {
     world.restore(sigma);
     const bool label = world.success();
-    tally.add(label, d.probability(run_probe(world, pi_r, rng, deterministic)), threshold);
+    tally.add(label, probe_verdict(world, pi_r, d, rng, deterministic, verdict), threshold);
     if (label) tally.e.positives_destroyed += !world.success();
   }
   return tally.finish();

@@ -2,7 +2,8 @@
 // Stage 4 of LIRF (Alg. 1 line 4, Eq. 2): the task reward with the interactive terminal term
 //   R(o_t) = D(o_t)                 for t < T
 //   R(o_T) = D(o_T) + lambda D(o*)  at the last step,
-// where o* is the frame after running pi_R (deterministically) in the probe view from s_T.
+// where o* is the frame after running pi_R (deterministically) in the probe view from s_T
+// (LirfConfig::verdict = IrfVerdict::least pays the least D over the probe's frames instead).
 // lambda = 1000 as in the paper: the terminal term must outweigh the T dense D(o_t) terms,
 // which a single-frame D would otherwise let the policy collect on aliased failures (Table 5).
 //
@@ -26,9 +27,11 @@ namespace lirf {
 struct LirfConfig {
   double lambda = 1000;             // weight of the interactive term (paper, Appendix A.5)
   bool deterministic_probe = true;  // run pi_R's mode, as in evaluation
+  IrfVerdict verdict = IrfVerdict::final_frame;  // D(o*) as the paper; see irf.hpp
 
   void validate() const {
     require(std::isfinite(lambda) && lambda >= 0, "LirfConfig", "lambda must be finite and >= 0", lambda);
+    validate_verdict(verdict, "LirfConfig");
   }
 };
 
@@ -50,7 +53,7 @@ class LirfReward {
   Scalar reward(Env& env, const Step<typename Env::Observation>&, int, bool last) {
     Scalar r = d_.probability(frame(env));
     if (last) {
-      const Scalar d_star = d_.probability(run_probe(env, pi_r_, rng_, cfg_.deterministic_probe));
+      const Scalar d_star = probe_verdict(env, pi_r_, d_, rng_, cfg_.deterministic_probe, cfg_.verdict);
       r += static_cast<Scalar>(cfg_.lambda) * d_star;
       ++stats_.episodes;
       stats_.last_d_star = d_star;

@@ -323,7 +323,7 @@ class Lirf {
   ThresholdCalibration calibrate_threshold(Rng& rng) {
     if (done_ < Stage::irf)
       throw Error("Lirf::calibrate_threshold", "needs stage 'irf' done", stage_name(done_));
-    return lirf::calibrate_threshold(env_, probe_policy(), vice_.classifier(), p_, n_, rng);
+    return lirf::calibrate_threshold(env_, probe_policy(), vice_.classifier(), p_, n_, rng, true, cfg_.lirf.verdict);
   }
 
   const LirfPipelineConfig& config() const { return cfg_; }

@@ -88,7 +88,8 @@ template <InteractiveEnvironment World, class ProbePolicy, class C>
 ThresholdCalibration calibrate_threshold(World& world, ProbePolicy& pi_r, const C& d,
                                          const std::vector<typename World::State>& positives,
                                          const std::vector<typename World::State>& negatives, Rng& rng,
-                                         bool deterministic = true) {
+                                         bool deterministic = true,
+                                         IrfVerdict verdict = IrfVerdict::final_frame) {
   require(!positives.empty(), "calibrate_threshold", "need at least one positive example", positives.size());
   require(!negatives.empty(), "calibrate_threshold", "need at least one negative example", negatives.size());
   auto scores = [&](const std::vector<typename World::State>& examples) {
@@ -96,7 +97,7 @@ ThresholdCalibration calibrate_threshold(World& world, ProbePolicy& pi_r, const 
     out.reserve(examples.size());
     for (const auto& sigma : examples) {
       world.restore(sigma);
-      out.push_back(d.probability(run_probe(world, pi_r, rng, deterministic)));
+      out.push_back(probe_verdict(world, pi_r, d, rng, deterministic, verdict));
     }
     return out;
   };

@@ -3,6 +3,7 @@
 //   1. run pi_T for one task episode from the world as it is;
 //   2. keep the world, run pi_R in the probe view; o* is the frame afterwards;
 //   3. stop if D(o*) > 0.5 or after 10 iterations; else keep the world and repeat from 1.
+// (VerifyConfig::verdict = IrfVerdict::least judges the least D over the probe's frames.)
 // The world is never reset in between: the task policy resumes from env.observe().
 //
 // Verifier is the runtime component for robot code: any InteractiveEnvironment, a task Policy,
@@ -24,8 +25,10 @@ struct VerifyConfig {
   int max_iterations = 10;          // perform-verify cycles before giving up (Alg. 2)
   Scalar threshold = Scalar(0.5);   // D(o*) above this claims success
   bool deterministic = true;        // both policies act by their mode
+  IrfVerdict verdict = IrfVerdict::final_frame;  // D(o*) as the paper; see irf.hpp
 
   void validate() const {
+    validate_verdict(verdict, "VerifyConfig");
     require(max_iterations > 0, "VerifyConfig", "max_iterations must be positive", max_iterations);
     require(std::isfinite(threshold) && threshold >= 0 && threshold < 1, "VerifyConfig",
             "threshold must be in [0, 1)", threshold);
@@ -62,7 +65,7 @@ class Verifier {
     VerifyResult r;
     for (int i = 1; i <= cfg_.max_iterations; ++i) {
       perform(env, rng);
-      r.d_star = d_.probability(run_probe(env, pi_r_, rng, cfg_.deterministic));
+      r.d_star = probe_verdict(env, pi_r_, d_, rng, cfg_.deterministic, cfg_.verdict);
       r.iterations = i;
       r.claimed_success = r.d_star > cfg_.threshold;
       on_iteration(VerifyIteration{i, r.d_star, r.claimed_success});

@@ -159,7 +159,15 @@ class Door : public DoorSpec {
       world_->drive(checked(a, "Probe::step"));
       return {observe(), 0, false};
     }
-    Observation observe() const { return world_->observe_with(world_->handle_point()); }
+    // Entries 15-16 (the cross's sin 4θ, cos 4θ) read 0: the probe's job is to find out by
+    // pulling, and a probe that sees the latch learns to skip the pull wherever N holds few
+    // doors that look like that, which is exactly where the task policy's outcomes go next.
+    Observation observe() const {
+      Observation o = world_->observe_with(world_->handle_point());
+      o[15] = 0;
+      o[16] = 0;
+      return o;
+    }
     Door& world() const { return *world_; }
 
    private:
