@@ -20,6 +20,7 @@
 // consumed"); it stands for the person who hands examples over and reads success() for that
 // count only.
 #include <algorithm>
+#include <concepts>
 #include <cstdint>
 #include <optional>
 #include <utility>
@@ -34,25 +35,34 @@ namespace lirf {
 
 // Runs a probe policy in world.probe() for the probe's horizon (stopping early on a terminal
 // step) and returns o*, the frame of the world afterwards. The world is left as the probe left it.
-template <InteractiveEnvironment World, class ProbePolicy>
-  requires PolicyFor<ProbePolicy, ProbeOf<World>>
-FrameOf<World> run_probe(World& world, ProbePolicy& pi_r, Rng& rng, bool deterministic = true) {
+// on_frame() is called once the probe is reset and after each of its steps, to watch the frames.
+template <InteractiveEnvironment World, class ProbePolicy, class OnFrame>
+  requires PolicyFor<ProbePolicy, ProbeOf<World>> && std::invocable<OnFrame&>
+FrameOf<World> run_probe(World& world, ProbePolicy& pi_r, Rng& rng, bool deterministic, OnFrame&& on_frame) {
   auto probe = world.probe();
   if constexpr (requires { pi_r.begin_episode(); }) pi_r.begin_episode();
   auto o = probe.reset(rng);
+  on_frame();
   for (int t = 0; t < ProbeOf<World>::horizon; ++t) {
     const auto s = probe.step(pi_r.act(o, rng, deterministic));
     o = s.observation;
+    on_frame();
     if (s.terminal) break;
   }
   return frame(world);
 }
 
+template <InteractiveEnvironment World, class ProbePolicy>
+  requires PolicyFor<ProbePolicy, ProbeOf<World>>
+FrameOf<World> run_probe(World& world, ProbePolicy& pi_r, Rng& rng, bool deterministic = true) {
+  return run_probe(world, pi_r, rng, deterministic, [] {});
+}
+
 // How a probe rollout becomes the score D* that Eq. 2, Verify and the IRF figures read.
 //   final_frame  D(o*), the frame after the probe: the paper's choice.
-//   least        the least D(o_t) over the frames from before the probe's first step to o*. A
-//                door the probe was seen to pull open scores as open even if the probe pushed
-//                it shut again before its horizon ran out, which an imperfect pi_R does.
+//   least        the least D(o_t) over the probe's frames, from its reset to o*. A door the
+//                probe was seen to pull open scores as open even if the probe pushed it shut
+//                again before its horizon ran out, which an imperfect pi_R does.
 enum class IrfVerdict { final_frame, least };
 
 inline void validate_verdict(IrfVerdict v, const char* where) {
@@ -67,16 +77,8 @@ Scalar probe_verdict(World& world, ProbePolicy& pi_r, const C& d, Rng& rng, bool
                      IrfVerdict verdict = IrfVerdict::final_frame) {
   validate_verdict(verdict, "probe_verdict");
   if (verdict == IrfVerdict::final_frame) return d.probability(run_probe(world, pi_r, rng, deterministic));
-  auto probe = world.probe();
-  if constexpr (requires { pi_r.begin_episode(); }) pi_r.begin_episode();
-  auto o = probe.reset(rng);
-  Scalar least = d.probability(frame(world));
-  for (int t = 0; t < ProbeOf<World>::horizon; ++t) {
-    const auto s = probe.step(pi_r.act(o, rng, deterministic));
-    o = s.observation;
-    least = std::min(least, d.probability(frame(world)));
-    if (s.terminal) break;
-  }
+  Scalar least = 1;
+  run_probe(world, pi_r, rng, deterministic, [&] { least = std::min(least, d.probability(frame(world))); });
   return least;
 }
 
