@@ -2,12 +2,14 @@
 //   1. VICE: a single-frame classifier D and a first task policy pi_T^0 from 110 locked doors
 //   2. negatives: the final states of pi_T^0's rollouts
 //   3. IRF: a probe policy pi_R that pulls the door so that D(o*) tells locked from not
-//   4. LIRF: the task policy, fine-tuned from pi_T^0, against D(o_t) + lambda D(o*) at the last
-//      step, while a copy of pi_R keeps learning on its outcomes (irf_refresh.hpp)
+//   4. LIRF: the task policy, from scratch, against D(o_t) + lambda D* at the last step, while
+//      a copy of pi_R keeps learning on its outcomes (irf_refresh.hpp)
+// The task policy also sees the time left (TimeFeature), so that the reward Eq. 2 pays at T is
+// Markov; the probe does not (ProbeClock::none). D* is the least D over pi_R's frames.
 // then evaluates VICE, LIRF, LIRF+Verify (and, with --gt, the GT-state baseline) over 100 episodes.
-// LIRF+Verify claims success when D(o*) > 0.5 (Alg. 2; --verdict least judges the least D over
-// pi_R's frames instead); the table also gives it, and the IRF accuracy, at a threshold
-// calibrated on pi_R's outcomes from P and N (no ground truth; threshold.hpp).
+// LIRF+Verify claims success when D* > 0.5 (Alg. 2); the table also gives it, and the IRF
+// accuracy, at a threshold calibrated on pi_R's outcomes from P and N (no ground truth;
+// threshold.hpp).
 // A checkpoint is written after every stage; a second run resumes after the last finished one.
 //
 //   door_locking [--seed N] [--out DIR] [--fresh] [--redo STAGE] [--gt] [--scale F] [--verdict V]
@@ -15,8 +17,8 @@
 //   the checkpoint's earlier stages (e.g. --redo lirf after changing stage 4's settings).
 //   --gt also trains the GT-state baseline (the same task budget again, ~+60% time).
 //   --scale multiplies every training budget (0.1 for a smoke run).
-//   --verdict final (default) or least: D* is D(o*) as in the paper, or the least D(o_t) over
-//   pi_R's frames (irf.hpp), for Eq. 2, Verify and the IRF figures alike.
+//   --verdict least (default) or final: D* is the least D(o_t) over pi_R's frames, or D(o*) as
+//   in the paper (irf.hpp), for Eq. 2, Verify and the IRF figures alike.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -33,7 +35,8 @@
 
 namespace {
 
-using World = lirf::History<lirf::envs::DoorLock, 2>;  // the task and probe policies see 2 frames
+// Both policies see 2 frames; the task policy also the time left, the probe not.
+using World = lirf::TimeFeature<lirf::History<lirf::envs::DoorLock, 2>, lirf::ProbeClock::none>;
 using Pipeline = lirf::Lirf<World>;
 
 struct Options {
@@ -42,7 +45,7 @@ struct Options {
   bool fresh = false, gt = false;
   lirf::Stage redo = lirf::Stage::none;  // none: resume after the last finished stage
   double scale = 1.0;
-  lirf::IrfVerdict verdict = lirf::IrfVerdict::final_frame;
+  lirf::IrfVerdict verdict = lirf::IrfVerdict::least;
 };
 
 Options parse(int argc, char** argv) {
@@ -91,11 +94,12 @@ lirf::LirfPipelineConfig config(const Options& o) {
   c.negative_rollouts = lirf::NegativeRollouts::mixed;
   c.irf_steps = scaled(40'000, o.scale);  // 800 probe episodes
   c.lirf_steps = scaled(300'000, o.scale);
-  // pi_T starts from pi_T^0, and a copy of pi_R keeps learning on pi_T's outcomes so that pi_T
-  // cannot settle on states the stage-3 pi_R misjudges (irf_refresh.hpp; README: measured).
-  c.start = lirf::LirfStart::fine_tune;
-  // D* = D(o*) as in the paper unless --verdict least (the least D over the probe's frames:
-  // sounder, but stage 4 learned less with it; README).
+  // pi_T starts from scratch (fine-tuned, it lost pi_T^0's door closing on every seed), and a
+  // copy of pi_R keeps learning on pi_T's outcomes so that pi_T cannot settle on states the
+  // stage-3 pi_R misjudges (irf_refresh.hpp; README: measured).
+  c.start = lirf::LirfStart::from_scratch;
+  // D* is the least D over the probe's frames unless --verdict final (the paper's D(o*)): a
+  // learned pi_R sometimes pulls an unlocked door open and pushes it shut again.
   c.lirf.verdict = o.verdict;
   c.irf_refresh.every = 10;   // task episodes between refreshes
   c.irf_refresh.steps = 100;  // two probe episodes each: 0.2 probe steps per task step
