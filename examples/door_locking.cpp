@@ -4,9 +4,9 @@
 //   3. IRF: a probe policy pi_R that pulls the door so that D(o*) tells locked from not
 //   4. LIRF: the task policy, from scratch, against D(o_t) + lambda D* at the last step, while
 //      a copy of pi_R keeps learning on its outcomes (irf_refresh.hpp)
+// then evaluates VICE, LIRF, LIRF+Verify (and, with --gt, the GT-state baseline) over 100 episodes.
 // The task policy also sees the time left (TimeFeature), so that the reward Eq. 2 pays at T is
 // Markov; the probe does not (ProbeClock::none). D* is the least D over pi_R's frames.
-// then evaluates VICE, LIRF, LIRF+Verify (and, with --gt, the GT-state baseline) over 100 episodes.
 // LIRF+Verify claims success when D* > 0.5 (Alg. 2); the table also gives it, and the IRF
 // accuracy, at a threshold calibrated on pi_R's outcomes from P and N (no ground truth;
 // threshold.hpp).
@@ -94,9 +94,9 @@ lirf::LirfPipelineConfig config(const Options& o) {
   c.negative_rollouts = lirf::NegativeRollouts::mixed;
   c.irf_steps = scaled(40'000, o.scale);  // 800 probe episodes
   c.lirf_steps = scaled(300'000, o.scale);
-  // pi_T starts from scratch (fine-tuned, it lost pi_T^0's door closing on every seed), and a
-  // copy of pi_R keeps learning on pi_T's outcomes so that pi_T cannot settle on states the
-  // stage-3 pi_R misjudges (irf_refresh.hpp; README: measured).
+  // pi_T starts from scratch (fine-tuned on the plain door it lost pi_T^0's door closing on
+  // every seed measured), and a copy of pi_R keeps learning on pi_T's outcomes so that pi_T
+  // cannot settle on states the stage-3 pi_R misjudges (irf_refresh.hpp; README: measured).
   c.start = lirf::LirfStart::from_scratch;
   // D* is the least D over the probe's frames unless --verdict final (the paper's D(o*)): a
   // learned pi_R sometimes pulls an unlocked door open and pushes it shut again.
