@@ -13,12 +13,15 @@
 // A checkpoint is written after every stage; a second run resumes after the last finished one.
 //
 //   door_locking [--seed N] [--out DIR] [--fresh] [--redo STAGE] [--gt] [--scale F] [--verdict V]
+//                [--start S]
 //   --redo STAGE runs STAGE (vice, negatives, irf, lirf) and those after it again, keeping
 //   the checkpoint's earlier stages (e.g. --redo lirf after changing stage 4's settings).
 //   --gt also trains the GT-state baseline (the same task budget again, ~+60% time).
 //   --scale multiplies every training budget (0.1 for a smoke run).
 //   --verdict least (default) or final: D* is the least D(o_t) over pi_R's frames, or D(o*) as
 //   in the paper (irf.hpp), for Eq. 2, Verify and the IRF figures alike.
+//   --start scratch (default) or fine-tune: stage 4's pi_T starts untrained or as a copy of
+//   pi_T^0 (LirfStart).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -46,6 +49,7 @@ struct Options {
   lirf::Stage redo = lirf::Stage::none;  // none: resume after the last finished stage
   double scale = 1.0;
   lirf::IrfVerdict verdict = lirf::IrfVerdict::least;
+  lirf::LirfStart start = lirf::LirfStart::from_scratch;
 };
 
 Options parse(int argc, char** argv) {
@@ -75,6 +79,12 @@ Options parse(int argc, char** argv) {
       else if (v == "final") o.verdict = lirf::IrfVerdict::final_frame;
       else throw lirf::Error("door_locking", "--verdict needs least or final", v);
     }
+    else if (a == "--start") {
+      const std::string v = value();
+      if (v == "scratch") o.start = lirf::LirfStart::from_scratch;
+      else if (v == "fine-tune") o.start = lirf::LirfStart::fine_tune;
+      else throw lirf::Error("door_locking", "--start needs scratch or fine-tune", v);
+    }
     else throw lirf::Error("door_locking", "unknown option", a);
   }
   lirf::require(o.scale > 0 && std::isfinite(o.scale), "door_locking", "--scale must be > 0", o.scale);
@@ -97,7 +107,7 @@ lirf::LirfPipelineConfig config(const Options& o) {
   // pi_T starts from scratch (fine-tuned on the plain door it lost pi_T^0's door closing on
   // every seed measured), and a copy of pi_R keeps learning on pi_T's outcomes so that pi_T
   // cannot settle on states the stage-3 pi_R misjudges (irf_refresh.hpp; README: measured).
-  c.start = lirf::LirfStart::from_scratch;
+  c.start = o.start;
   // D* is the least D over the probe's frames unless --verdict final (the paper's D(o*)): a
   // learned pi_R sometimes pulls an unlocked door open and pushes it shut again.
   c.lirf.verdict = o.verdict;

@@ -1,8 +1,9 @@
 // door_manual_irf: the Manual IRF baseline on the door, with the time left in the observation.
 // Takes D from a door_locking checkpoint (stages 1-3 done), then trains a task policy from
 // scratch against Eq. 2 with the world's scripted probe (grip the pull handle, pull back) in
-// place of the learned pi_R, on TimeFeature<History<DoorLock, 2>>; evaluates LIRF and
-// LIRF+Verify (the same scripted probe verifies) over 100 episodes.
+// place of the learned pi_R, on door_locking's world (TimeFeature<History<DoorLock, 2>,
+// ProbeClock::none>); evaluates LIRF and LIRF+Verify (the same scripted probe verifies) over
+// 100 episodes.
 //
 // It separates the two halves of LIRF: how well Eq. 2 trains a task policy when the probe is
 // sound, and (by comparison with door_locking) what the learned pi_R costs.
@@ -20,8 +21,8 @@
 
 namespace {
 
-using Stage13 = lirf::History<lirf::envs::DoorLock, 2>;  // the world door_locking's D came from
-using World = lirf::TimeFeature<Stage13>;
+// door_locking's world: its checkpoint holds networks of these shapes.
+using World = lirf::TimeFeature<lirf::History<lirf::envs::DoorLock, 2>, lirf::ProbeClock::none>;
 
 // The scripted probe reads the newest frame of the probe's history (the first 17 entries).
 struct ManualProbe {
@@ -59,8 +60,8 @@ int main(int argc, char** argv) try {
   cfg.positives = 110;
   cfg.task_sac.buffer_size = steps;
   cfg.task_sac.learning_starts = 1000;
-  Stage13 stage13_world;
-  lirf::Lirf<Stage13> stages(stage13_world, cfg);
+  World stage1_world;
+  lirf::Lirf<World> stages(stage1_world, cfg);
   stages.load(ckpt, lirf::Stage::vice);
   std::fprintf(stderr, "D from %s (seed %llu)\n", ckpt.c_str(), static_cast<unsigned long long>(seed));
 

@@ -8,3 +8,18 @@ target_link_libraries(door_locking PRIVATE lirf::envs)
 # The Manual IRF baseline on the time-aware door, from door_locking's D.
 lirf_example(door_manual_irf door_manual_irf.cpp)
 target_link_libraries(door_manual_irf PRIVATE lirf::envs)
+
+# Smoke runs of the two door programs on tiny budgets (Release CI only: examples are not built
+# under the sanitizers). They check that the programs run end to end and that door_manual_irf
+# reads the checkpoint door_locking writes, not what either learns.
+if(LIRF_BUILD_TESTS)
+  set(_smoke ${CMAKE_CURRENT_BINARY_DIR}/smoke_door_locking)
+  add_test(NAME example_door_locking_smoke
+    COMMAND door_locking --fresh --scale 0.01 --out ${_smoke})
+  set_tests_properties(example_door_locking_smoke PROPERTIES
+    LABELS example FIXTURES_SETUP door_checkpoint PASS_REGULAR_EXPRESSION "door_locking vice=[0-9.]+ lirf=")
+  add_test(NAME example_door_manual_irf_smoke
+    COMMAND door_manual_irf --checkpoint ${_smoke}/door_locking.ckpt --steps 300)
+  set_tests_properties(example_door_manual_irf_smoke PROPERTIES
+    LABELS example FIXTURES_REQUIRED door_checkpoint PASS_REGULAR_EXPRESSION "door_manual_irf lirf=[0-9.]+ ")
+endif()
