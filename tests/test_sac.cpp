@@ -142,6 +142,9 @@ TEST_CASE("SacConfig rejects out-of-range and non-finite values naming the field
   rejects([](auto& c) { c.buffer_size = -5; }, "buffer_size");
   rejects([](auto& c) { c.init_alpha = INFINITY; }, "init_alpha");
   rejects([](auto& c) { c.train_freq = 0; }, "train_freq");
+  rejects([](auto& c) { c.exploration_correlation = 1; }, "exploration_correlation");
+  rejects([](auto& c) { c.exploration_correlation = -0.1; }, "exploration_correlation");
+  rejects([](auto& c) { c.exploration_correlation = std::nan(""); }, "exploration_correlation");
   lirf::SacConfig ok;
   CHECK_NOTHROW(ok.validate());
   CHECK(ok.actor_lr == 3e-4);
@@ -149,6 +152,7 @@ TEST_CASE("SacConfig rejects out-of-range and non-finite values naming the field
   CHECK(ok.gamma == 0.99);
   CHECK(ok.tau == 0.005);
   CHECK(ok.buffer_size == 1'000'000);
+  CHECK(ok.exploration_correlation == 0);
   lirf::Rng rng(1);
   lirf::SacConfig bad;
   bad.batch_size = -1;
@@ -243,4 +247,73 @@ TEST_CASE("two SAC runs with the same seed give bit-identical parameters") {
   lirf::Pendulum env;
   SmallSac c(small_config(), other);
   CHECK(c.actor().params() != a.actor().params());
+}
+
+TEST_CASE("correlated exploration keeps each action's distribution and makes successive ones lean alike") {
+  // Actions from one fixed observation, in episodes of 50: with beta = 0 consecutive samples are
+  // independent; with beta = 0.9 they are strongly correlated within an episode, not across
+  // episodes, and spread as much as independent ones.
+  struct Stats { double mean = 0, var = 0, lag1 = 0, across = 0; };
+  auto collect = [](double beta) {
+    lirf::Rng rng(11);
+    lirf::SacConfig c = small_config();
+    c.learning_starts = 0;
+    c.exploration_correlation = beta;
+    SmallSac sac(c, rng);
+    const lirf::Vec<3> o(0.3f, -0.2f, 0.5f);
+    const int episodes = 400, length = 50;
+    std::vector<double> a(episodes * length);
+    for (int e = 0; e < episodes; ++e) {
+      sac.begin_episode();
+      for (int t = 0; t < length; ++t) a[e * length + t] = sac.collect_action(o, rng)[0];
+    }
+    Stats s;
+    for (double x : a) s.mean += x / a.size();
+    for (double x : a) s.var += (x - s.mean) * (x - s.mean) / a.size();
+    auto corr = [&](bool within) {
+      double sum = 0; int n = 0;
+      for (int e = 0; e < episodes; ++e)
+        for (int t = 0; t + 1 < length; ++t) {
+          const int i = e * length + t, j = within ? i + 1 : ((e + 1) % episodes) * length;  // next step, or next episode's first
+          if (!within && t != length - 2) continue;
+          sum += (a[i] - s.mean) * (a[j] - s.mean); ++n;
+        }
+      return sum / n / s.var;
+    };
+    s.lag1 = corr(true);
+    s.across = corr(false);
+    return s;
+  };
+  const Stats plain = collect(0), red = collect(0.9);
+  MESSAGE("beta 0: var " << plain.var << " lag-1 " << plain.lag1 << "; beta 0.9: var " << red.var << " lag-1 "
+                         << red.lag1 << " across episodes " << red.across);
+  CHECK(std::abs(plain.lag1) < 0.05);
+  CHECK(red.lag1 > 0.8);
+  CHECK(std::abs(red.across) < 0.15);
+  CHECK(red.var == doctest::Approx(plain.var).epsilon(0.15));
+  CHECK(red.mean == doctest::Approx(plain.mean).epsilon(0.1).scale(std::sqrt(plain.var)));
+}
+
+TEST_CASE("without correlation collect_action draws exactly what act draws") {
+  lirf::Rng init(5);
+  lirf::SacConfig c = small_config();
+  c.learning_starts = 0;
+  SmallSac sac(c, init);
+  lirf::Rng r1(9), r2(9);
+  const lirf::Vec<3> o(0.1f, 0.7f, -0.4f);
+  for (int i = 0; i < 20; ++i) CHECK(sac.collect_action(o, r1) == sac.act(o, r2, false));
+}
+
+TEST_CASE("the training loop starts each episode of the agent") {
+  struct Counting : SmallSac {
+    using SmallSac::SmallSac;
+    int begun = 0;
+    void begin_episode() { ++begun; SmallSac::begin_episode(); }
+  };
+  lirf::Rng rng(2);
+  lirf::Pendulum env;
+  Counting sac(small_config(), rng);
+  lirf::EnvReward reward;
+  lirf::train(env, sac, reward, 3 * lirf::Pendulum::horizon, rng);
+  CHECK(sac.begun == 4);  // the first episode, and one after each of the three that ended
 }

@@ -21,7 +21,8 @@ concept Agent = PolicyFor<A, E> &&
     };
 
 // reward(env, step, t, last): what the agent is paid for the transition just taken; `t` counts
-// steps from 1 in the episode, `last` is true on its final step. begin_episode(env) is optional.
+// steps from 1 in the episode, `last` is true on its final step. begin_episode(env) is optional
+// (and so is the agent's begin_episode(), e.g. Sac's correlated exploration noise).
 template <class R, class E>
 concept RewardSource = Environment<E> &&
     requires(R& r, E& env, const Step<typename E::Observation>& s, int t, bool last) {
@@ -56,6 +57,7 @@ void train(Env& env, A& agent, R& reward, long steps, Rng& rng, OnEpisode&& on_e
   EpisodeInfo info;
   auto begin = [&] {
     if constexpr (requires { reward.begin_episode(env); }) reward.begin_episode(env);
+    if constexpr (requires { agent.begin_episode(); }) agent.begin_episode();
     return env.reset(rng);
   };
   auto obs = begin();

@@ -39,6 +39,12 @@ struct SacConfig {
   bool auto_alpha = true;
   double target_entropy = std::numeric_limits<double>::quiet_NaN();  // NaN: -|A|
   double log_std_min = -20, log_std_max = 2;
+  // Exploration noise correlated in time (collect_action only): the standard-normal noise of
+  // successive samples in an episode follows eps_t = beta eps_{t-1} + sqrt(1 - beta^2) xi_t,
+  // xi_t ~ N(0, 1). Each action is still distributed as pi(.|o); only successive actions lean
+  // the same way, so a move that takes several steps (turning a knob) is explored as a whole.
+  // 0 (SB3's and the paper's) draws independent noise every step. Updates are unaffected.
+  double exploration_correlation = 0;
 
   // Throws lirf::Error naming the first field out of range, with its value.
   void validate() const {
@@ -59,6 +65,8 @@ struct SacConfig {
             "target_entropy must be finite (or NaN for -|A|)", target_entropy);
     require(std::isfinite(log_std_min) && std::isfinite(log_std_max) && log_std_min < log_std_max, w,
             "log_std_min must be < log_std_max", log_std_min);
+    require(std::isfinite(exploration_correlation) && exploration_correlation >= 0 && exploration_correlation < 1, w,
+            "exploration_correlation must be in [0, 1)", exploration_correlation);
   }
 };
 
@@ -94,6 +102,7 @@ class Sac {
     act_dist_.log_std_min = dist_.log_std_min;
     act_dist_.log_std_max = dist_.log_std_max;
     act_in_.resize(ObsDim, 1);
+    noise_ = Matrix::Zero(ActDim, 1);
     actor_grad_ = Vector::Zero(Actor::num_params);
     for (auto& g : q_grad_) g = Vector::Zero(Critic::num_params);
     alpha_grad_ = Vector::Zero(1);
@@ -117,15 +126,31 @@ class Sac {
     return a;
   }
 
-  // What to do while collecting data: uniform-random before learning_starts, else a sample.
+  // What to do while collecting data: uniform-random before learning_starts, else a sample
+  // (with noise correlated across the episode's steps if exploration_correlation > 0).
   Action collect_action(const Observation& o, Rng& rng) {
     if (steps_ < cfg_.learning_starts) {
       Action a;
       for (int i = 0; i < ActDim; ++i) a[i] = static_cast<Scalar>(rng.uniform(-1.0, 1.0));
       return a;
     }
-    return act(o, rng, false);
+    if (cfg_.exploration_correlation == 0) return act(o, rng, false);
+    const Scalar beta = static_cast<Scalar>(cfg_.exploration_correlation);
+    const Scalar fresh = noise_started_ ? std::sqrt(1 - beta * beta) : Scalar(1);
+    const Scalar keep = noise_started_ ? beta : Scalar(0);
+    for (int i = 0; i < ActDim; ++i) noise_(i, 0) = keep * noise_(i, 0) + fresh * static_cast<Scalar>(rng.normal());
+    noise_started_ = true;
+    act_in_.col(0) = o;
+    act_dist_.sample_with(actor_.forward(act_in_, act_cache_), noise_);
+    const Action a = act_dist_.action().col(0);
+    if (!a.allFinite())
+      throw Error("Sac::collect_action", "non-finite action after " + to_text(stats_.updates) + " updates",
+                  to_text(a.transpose()));
+    return a;
   }
+
+  // The training loop calls this before each episode: correlated noise starts afresh.
+  void begin_episode() { noise_started_ = false; }
 
   // Stores a transition. `terminal` only for absorbing states, never for time limits.
   void observe(const Observation& o, const Action& a, Scalar r, const Observation& o2, bool terminal) {
@@ -273,6 +298,8 @@ class Sac {
   ReplayBuffer<ObsDim, ActDim> replay_;
   long steps_ = 0;
   SacStats stats_;
+  Matrix noise_;                // exploration noise of the last collected action (A x 1)
+  bool noise_started_ = false;  // false at an episode's start
 
   // Scratch, reused across updates.
   TransitionBatch<ObsDim, ActDim> batch_;
