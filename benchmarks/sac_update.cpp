@@ -1,6 +1,6 @@
 // sac_update: SAC gradient steps only, at the paper's scale (actor and twin critics 3 x 128
 // ReLU, batch 256) for a 32-D observation and an 8-D action.
-//   sac_update [--updates N]
+//   sac_update [--updates N] [--threads 1|2]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -10,10 +10,14 @@
 
 int main(int argc, char** argv) {
   long updates = 2000;
-  for (int i = 1; i + 1 < argc; i += 2)
+  int threads = 1;
+  for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--updates")) updates = std::atol(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
+  }
   lirf::Rng rng(1);
   lirf::SacConfig cfg;
+  cfg.threads = threads;
   cfg.buffer_size = 100000;
   lirf::Sac<32, 8> sac(cfg, rng);
   for (int i = 0; i < 20000; ++i) {
@@ -24,5 +28,5 @@ int main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   for (long i = 0; i < updates; ++i) sac.update(rng);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("sac_update updates=%ld seconds=%.3f updates_per_s=%.1f\n", updates, s, updates / s);
+  std::printf("sac_update threads=%d updates=%ld seconds=%.3f updates_per_s=%.1f\n", threads, updates, s, updates / s);
 }

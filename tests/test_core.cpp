@@ -3,6 +3,7 @@
 #include <string>
 
 #include "lirf/core/error.hpp"
+#include "lirf/core/lanes.hpp"
 #include "lirf/core/random.hpp"
 
 TEST_CASE("Rng gives the same stream for the same seed and another for another seed") {
@@ -44,4 +45,22 @@ TEST_CASE("Error says what and where and the value") {
     CHECK(e.where() == "SacConfig");
     CHECK(e.value() == "-3");
   }
+}
+
+TEST_CASE("TwoLanes runs both jobs every time and hands back the worker's exceptions") {
+  lirf::TwoLanes lanes;
+  long a = 0, b = 0;
+  for (int i = 0; i < 20000; ++i) lanes.run([&] { a += i; }, [&] { b += 2 * i; });
+  CHECK(a == 199990000L);
+  CHECK(b == 2 * a);
+  CHECK_THROWS_WITH_AS(lanes.run([] {}, [] { throw lirf::Error("lane", "worker failed", "1"); }),
+                       doctest::Contains("worker failed"), lirf::Error);
+  CHECK_THROWS_WITH_AS(lanes.run([] { throw lirf::Error("lane", "caller failed", "0"); }, [] {}),
+                       doctest::Contains("caller failed"), lirf::Error);
+  int after = 0;
+  lanes.run([&] { ++after; }, [&] { ++after; });  // still usable
+  CHECK(after == 2);
+  lirf::TwoLanes copy = lanes;  // its own worker
+  copy.run([&] { ++after; }, [&] { ++after; });
+  CHECK(after == 4);
 }

@@ -142,6 +142,8 @@ TEST_CASE("SacConfig rejects out-of-range and non-finite values naming the field
   rejects([](auto& c) { c.buffer_size = -5; }, "buffer_size");
   rejects([](auto& c) { c.init_alpha = INFINITY; }, "init_alpha");
   rejects([](auto& c) { c.train_freq = 0; }, "train_freq");
+  rejects([](auto& c) { c.threads = 3; }, "threads");
+  rejects([](auto& c) { c.threads = 0; }, "threads");
   rejects([](auto& c) { c.exploration_correlation = 1; }, "exploration_correlation");
   rejects([](auto& c) { c.exploration_correlation = -0.1; }, "exploration_correlation");
   rejects([](auto& c) { c.exploration_correlation = std::nan(""); }, "exploration_correlation");
@@ -153,6 +155,7 @@ TEST_CASE("SacConfig rejects out-of-range and non-finite values naming the field
   CHECK(ok.tau == 0.005);
   CHECK(ok.buffer_size == 1'000'000);
   CHECK(ok.exploration_correlation == 0);
+  CHECK(ok.threads == 1);
   lirf::Rng rng(1);
   lirf::SacConfig bad;
   bad.batch_size = -1;
@@ -167,30 +170,34 @@ TEST_CASE("Sac reports a non-finite reward with the step number") {
 }
 
 TEST_CASE("Sac update does not allocate once its buffers exist") {
-  lirf::Rng rng(4);
-  lirf::SacConfig cfg;  // paper scale: 3 x 128, batch 256
-  cfg.buffer_size = 2000;
-  lirf::Sac<8, 2> sac(cfg, rng);
-  for (int i = 0; i < 600; ++i) {
-    lirf::Vec<8> o = lirf::Vec<8>::Random();
-    sac.observe(o, lirf::Vec<2>::Random(), 0.5f, o, i % 50 == 0);
+  for (int threads : {1, 2}) {
+    CAPTURE(threads);
+    lirf::Rng rng(4);
+    lirf::SacConfig cfg;  // paper scale: 3 x 128, batch 256
+    cfg.buffer_size = 2000;
+    cfg.threads = threads;
+    lirf::Sac<8, 2> sac(cfg, rng);
+    for (int i = 0; i < 600; ++i) {
+      lirf::Vec<8> o = lirf::Vec<8>::Random();
+      sac.observe(o, lirf::Vec<2>::Random(), 0.5f, o, i % 50 == 0);
+    }
+    sac.update(rng);  // sizes every buffer
+    Eigen::internal::set_is_malloc_allowed(false);
+    CHECK_THROWS_AS(lirf::Matrix(64, 64), std::logic_error);  // the switch is live
+    const long before = heap_allocations();
+    bool eigen_allocated = false;
+    try {
+      for (int i = 0; i < 5; ++i) sac.update(rng);
+    } catch (const std::logic_error&) {
+      eigen_allocated = true;
+    }
+    const long during = heap_allocations() - before;
+    Eigen::internal::set_is_malloc_allowed(true);
+    CHECK_FALSE(eigen_allocated);
+    { std::vector<int> probe(100); CHECK(heap_allocations() > before); }  // the counter is live
+    CHECK(during == 0);
+    CHECK(sac.stats().updates == 6);
   }
-  sac.update(rng);  // sizes every buffer
-  Eigen::internal::set_is_malloc_allowed(false);
-  CHECK_THROWS_AS(lirf::Matrix(64, 64), std::logic_error);  // the switch is live
-  const long before = heap_allocations();
-  bool eigen_allocated = false;
-  try {
-    for (int i = 0; i < 5; ++i) sac.update(rng);
-  } catch (const std::logic_error&) {
-    eigen_allocated = true;
-  }
-  const long during = heap_allocations() - before;
-  Eigen::internal::set_is_malloc_allowed(true);
-  CHECK_FALSE(eigen_allocated);
-  { std::vector<int> probe(100); CHECK(heap_allocations() > before); }  // the counter is live
-  CHECK(during == 0);
-  CHECK(sac.stats().updates == 6);
 }
 
 TEST_CASE("Sac terminal transitions do not bootstrap") {
@@ -316,4 +323,50 @@ TEST_CASE("the training loop starts each episode of the agent") {
   lirf::EnvReward reward;
   lirf::train(env, sac, reward, 3 * lirf::Pendulum::horizon, rng);
   CHECK(sac.begun == 4);  // the first episode, and one after each of the three that ended
+}
+
+TEST_CASE("a two-thread SAC update gives bit-identical parameters to a one-thread one") {
+  // At the paper's scale, on the same stored transitions and seed.
+  auto run = [](int threads) {
+    lirf::Rng rng(21);
+    lirf::SacConfig cfg;
+    cfg.buffer_size = 3000;
+    cfg.threads = threads;
+    lirf::Sac<8, 2> sac(cfg, rng);
+    for (int i = 0; i < 1000; ++i) {
+      const lirf::Vec<8> o = lirf::Vec<8>::Constant(float(rng.uniform(-1, 1))), o2 = lirf::Vec<8>::Constant(float(rng.uniform(-1, 1)));
+      sac.observe(o, lirf::Vec<2>(float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1))), float(rng.normal()), o2,
+                  i % 50 == 49);
+    }
+    for (int i = 0; i < 60; ++i) sac.update(rng);
+    return sac;
+  };
+  const auto one = run(1), two = run(2);
+  CHECK(two.stats().updates == 60);
+  CHECK(one.actor().params() == two.actor().params());
+  CHECK(one.critic(0).params() == two.critic(0).params());
+  CHECK(one.critic(1).params() == two.critic(1).params());
+  CHECK(one.target_critic(0).params() == two.target_critic(0).params());
+  CHECK(one.alpha() == two.alpha());
+  CHECK(one.stats().critic_loss == two.stats().critic_loss);
+  CHECK(one.stats().actor_loss == two.stats().actor_loss);
+}
+
+TEST_CASE("a copied two-thread SAC trains on its own") {
+  // A copy gets its own worker: both keep training, each as an uncopied one would.
+  lirf::Rng rng(8);
+  lirf::SacConfig c = small_config();
+  c.threads = 2;
+  lirf::Pendulum env;
+  SmallSac a(c, rng);
+  lirf::EnvReward reward;
+  lirf::train(env, a, reward, 300, rng);
+  SmallSac b = a;
+  lirf::Rng ra(1), rb(1);
+  for (int i = 0; i < 20; ++i) {
+    a.update(ra);
+    b.update(rb);
+  }
+  CHECK(a.stats().updates == b.stats().updates);
+  CHECK(a.actor().params() == b.actor().params());
 }

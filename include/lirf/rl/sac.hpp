@@ -17,6 +17,7 @@
 
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
+#include "lirf/core/lanes.hpp"
 #include "lirf/nn/adam.hpp"
 #include "lirf/nn/mlp.hpp"
 #include "lirf/rl/replay_buffer.hpp"
@@ -45,6 +46,9 @@ struct SacConfig {
   // the same way, so a move that takes several steps (turning a knob) is explored as a whole.
   // 0 (SB3's and the paper's) draws independent noise every step. Updates are unaffected.
   double exploration_correlation = 0;
+  // 1: every update on the calling thread. 2: the twin critics' passes (and the actor's two
+  // forward passes) run side by side on a second thread; the results are bit-identical to 1.
+  int threads = 1;
 
   // Throws lirf::Error naming the first field out of range, with its value.
   void validate() const {
@@ -67,6 +71,7 @@ struct SacConfig {
             "log_std_min must be < log_std_max", log_std_min);
     require(std::isfinite(exploration_correlation) && exploration_correlation >= 0 && exploration_correlation < 1, w,
             "exploration_correlation must be in [0, 1)", exploration_correlation);
+    require(threads == 1 || threads == 2, w, "threads must be 1 or 2", threads);
   }
 };
 
@@ -173,9 +178,16 @@ class Sac {
     replay_.sample(b, rng, batch_);
     const Scalar inv_b = Scalar(1) / static_cast<Scalar>(b);
 
-    // 1. a~ ~ pi(.|s), reparameterised; kept for the actor step.
-    const Matrix& head = actor_.forward(batch_.obs, actor_cache_);
-    dist_.sample(head, rng);
+    // Both lanes' noise is drawn here, in the serial order, so that threads = 2 gives the same
+    // numbers as threads = 1.
+    dist_.draw(b, rng);
+    next_dist_.log_std_min = dist_.log_std_min;
+    next_dist_.log_std_max = dist_.log_std_max;
+    next_dist_.draw(b, rng);
+
+    // 1. a~ ~ pi(.|s), reparameterised and kept for the actor step; a' ~ pi(.|s') for step 3.
+    both([&] { dist_.apply(actor_.forward(batch_.obs, actor_cache_)); },
+         [&] { next_dist_.apply(actor_.forward(batch_.next_obs, actor_cache_next_)); });
 
     // 2. Temperature, with alpha taken before its own step (as SB3).
     const Scalar alpha = std::exp(log_alpha_[0]);
@@ -184,37 +196,40 @@ class Sac {
       alpha_opt_.step(log_alpha_, alpha_grad_);
     }
 
-    // 3. Critics against the soft Bellman target.
-    const Matrix& head_next = actor_.forward(batch_.next_obs, actor_cache_next_);
-    next_dist_.log_std_min = dist_.log_std_min;
-    next_dist_.log_std_max = dist_.log_std_max;
-    next_dist_.sample(head_next, rng);
-    stack(batch_.next_obs, next_dist_.action(), critic_in_);
-    const Matrix& qt1 = q_target_[0].forward(critic_in_, q_target_cache_[0]);
-    const Matrix& qt2 = q_target_[1].forward(critic_in_, q_target_cache_[1]);
+    // 3. Critics against the soft Bellman target, one critic per lane.
+    stack(batch_.next_obs, next_dist_.action(), critic_in_next_);
+    const Matrix* qt[2] = {nullptr, nullptr};
+    both([&] { qt[0] = &q_target_[0].forward(critic_in_next_, q_target_cache_[0]); },
+         [&] { qt[1] = &q_target_[1].forward(critic_in_next_, q_target_cache_[1]); });
+    const Matrix& qt1 = *qt[0];
+    const Matrix& qt2 = *qt[1];
     target_.resize(1, b);
     target_.array() = batch_.reward.array() +
                       static_cast<Scalar>(cfg_.gamma) * (1 - batch_.terminal.array()) *
                           (qt1.array().min(qt2.array()) - alpha * next_dist_.log_prob().array());
     stack(batch_.obs, batch_.action, critic_in_);
-    Scalar critic_loss = 0;
-    for (int k = 0; k < 2; ++k) {
+    Scalar lane_loss[2] = {0, 0};
+    auto fit_critic = [&](int k) {
       const Matrix& q = q_[k].forward(critic_in_, q_cache_[k]);
-      dq_.resize(1, b);
-      dq_.array() = (q.array() - target_.array()) * inv_b;  // d/dQ of 1/2 mean (Q - y)^2
-      critic_loss += Scalar(0.5) * (q.array() - target_.array()).square().mean();
+      dq_lane_[k].resize(1, b);
+      dq_lane_[k].array() = (q.array() - target_.array()) * inv_b;  // d/dQ of 1/2 mean (Q - y)^2
+      lane_loss[k] = Scalar(0.5) * (q.array() - target_.array()).square().mean();
       q_grad_[k].setZero();
-      q_[k].backward(critic_in_, q_cache_[k], dq_, &q_grad_[k], nullptr);
+      q_[k].backward(critic_in_, q_cache_[k], dq_lane_[k], &q_grad_[k], nullptr);
       q_opt_[k].step(q_[k].params(), q_grad_[k]);
-    }
+    };
+    both([&] { fit_critic(0); }, [&] { fit_critic(1); });
+    const Scalar critic_loss = Scalar(0) + lane_loss[0] + lane_loss[1];
     if (!std::isfinite(critic_loss))
       throw Error("Sac::update", "non-finite critic loss at update " + to_text(stats_.updates + 1),
                   to_text(critic_loss));
 
     // 4. Actor: ascend min_k Q_k(s, a~) - alpha log pi, gradient through a~ only.
     stack(batch_.obs, dist_.action(), critic_in_);
-    const Matrix& qp1 = q_[0].forward(critic_in_, q_cache_[0]);
-    const Matrix& qp2 = q_[1].forward(critic_in_, q_cache_[1]);
+    const Matrix* qp[2] = {nullptr, nullptr};
+    both([&] { qp[0] = &q_[0].forward(critic_in_, q_cache_[0]); }, [&] { qp[1] = &q_[1].forward(critic_in_, q_cache_[1]); });
+    const Matrix& qp1 = *qp[0];
+    const Matrix& qp2 = *qp[1];
     const Scalar actor_loss =
         (alpha * dist_.log_prob().array() - qp1.array().min(qp2.array())).mean();
     if (!std::isfinite(actor_loss))
@@ -231,9 +246,13 @@ class Sac {
         route_[k][static_cast<std::size_t>(n[k]++)] = static_cast<int>(j);
       }
       dq_.setConstant(1, b, -inv_b);
-      for (int k = 0; k < 2; ++k)
+      // Each lane writes only the columns its critic decides.
+      auto route_back = [&](int k) {
         if (n[k] > 0)
-          q_[k].template backward_columns<ActDim>(critic_in_, q_cache_[k], dq_, route_[k].data(), n[k], sub_cache_, d_action_);
+          q_[k].template backward_columns<ActDim>(critic_in_, q_cache_[k], dq_, route_[k].data(), n[k], sub_cache_[k],
+                                                  d_action_);
+      };
+      both([&] { route_back(0); }, [&] { route_back(1); });
     } else {
       dq_.resize(1, b);
       dq_.array() = -(qp1.array() <= qp2.array()).template cast<Scalar>() * inv_b;
@@ -283,6 +302,16 @@ class Sac {
   }
 
  private:
+  // Runs f0 and f1, side by side when cfg_.threads == 2 (they must touch disjoint state).
+  template <class F0, class F1> void both(F0&& f0, F1&& f1) {
+    if (cfg_.threads == 2) {
+      lanes_.run(f0, f1);
+    } else {
+      f0();
+      f1();
+    }
+  }
+
   static void stack(const Matrix& top, const Matrix& bottom, Matrix& out) {
     out.resize(ObsDim + ActDim, top.cols());
     out.topRows(ObsDim) = top;
@@ -304,10 +333,12 @@ class Sac {
   // Scratch, reused across updates.
   TransitionBatch<ObsDim, ActDim> batch_;
   typename Actor::Cache actor_cache_, actor_cache_next_, act_cache_;
-  typename Critic::Cache q_cache_[2], q_target_cache_[2], sub_cache_;
+  typename Critic::Cache q_cache_[2], q_target_cache_[2], sub_cache_[2];
   SquashedGaussian<ActDim> dist_, next_dist_, act_dist_;
   std::vector<int> route_[2];  // batch columns whose min is critic k
-  Matrix act_in_, critic_in_, target_, dq_, d_critic_in_[2], d_action_, d_log_prob_, d_head_;
+  Matrix act_in_, critic_in_, critic_in_next_, target_, dq_, dq_lane_[2], d_critic_in_[2], d_action_, d_log_prob_,
+      d_head_;
+  TwoLanes lanes_;
   Vector actor_grad_, q_grad_[2], alpha_grad_;
 };
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "lirf/core/error.hpp"
 #include "lirf/core/random.hpp"
 #include "lirf/core/types.hpp"
 
@@ -18,10 +19,21 @@ class SquashedGaussian {
 
   // head: 2A x B network output, rows [0, A) = mean, rows [A, 2A) = log sigma (before clamp).
   void sample(const Matrix& head, Rng& rng) {
-    const Eigen::Index b = head.cols();
+    draw(head.cols(), rng);
+    apply(head);
+  }
+
+  // sample() in two halves: draw the noise for a batch of b, later apply it to a head. Sac
+  // draws on one thread in a fixed order and applies on either lane.
+  void draw(Eigen::Index b, Rng& rng) {
     resize(b);
     for (Eigen::Index j = 0; j < b; ++j)
       for (int i = 0; i < ActDim; ++i) eps_(i, j) = static_cast<Scalar>(rng.normal());
+  }
+  void apply(const Matrix& head) {
+    if (head.cols() != eps_.cols())
+      throw Error("SquashedGaussian::apply", "head columns differ from the drawn noise's " + to_text(eps_.cols()),
+                  to_text(head.cols()));
     evaluate(head);
   }
 
