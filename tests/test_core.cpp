@@ -57,10 +57,11 @@ TEST_CASE("TwoLanes runs both jobs every time and hands back the worker's except
                        doctest::Contains("worker failed"), lirf::Error);
   CHECK_THROWS_WITH_AS(lanes.run([] { throw lirf::Error("lane", "caller failed", "0"); }, [] {}),
                        doctest::Contains("caller failed"), lirf::Error);
-  int after = 0;
-  lanes.run([&] { ++after; }, [&] { ++after; });  // still usable
-  CHECK(after == 2);
+  int left = 0, right = 0;  // one counter per lane: the lanes run at the same time
+  lanes.run([&] { ++left; }, [&] { ++right; });  // still usable
+  CHECK(left + right == 2);
   lirf::TwoLanes copy = lanes;  // its own worker
-  copy.run([&] { ++after; }, [&] { ++after; });
-  CHECK(after == 4);
+  copy.run([&] { ++left; }, [&] { ++right; });
+  CHECK(left == 2);
+  CHECK(right == 2);
 }
