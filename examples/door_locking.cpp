@@ -13,7 +13,7 @@
 // A checkpoint is written after every stage; a second run resumes after the last finished one.
 //
 //   door_locking [--seed N] [--out DIR] [--fresh] [--redo STAGE] [--gt] [--scale F] [--verdict V]
-//                [--start S]
+//                [--start S] [--threads N]
 //   --redo STAGE runs STAGE (vice, negatives, irf, lirf) and those after it again, keeping
 //   the checkpoint's earlier stages (e.g. --redo lirf after changing stage 4's settings).
 //   --gt also trains the GT-state baseline (the same task budget again, ~+60% time).
@@ -22,6 +22,8 @@
 //   in the paper (irf.hpp), for Eq. 2, Verify and the IRF figures alike.
 //   --start scratch (default) or fine-tune: stage 4's pi_T starts untrained or as a copy of
 //   pi_T^0 (LirfStart).
+//   --threads 2 (default) or 1: threads per SAC update (SacConfig::threads); the numbers are
+//   the same either way, 1 suits two runs side by side on two cores.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -50,6 +52,7 @@ struct Options {
   double scale = 1.0;
   lirf::IrfVerdict verdict = lirf::IrfVerdict::least;
   lirf::LirfStart start = lirf::LirfStart::from_scratch;
+  int threads = 2;
 };
 
 Options parse(int argc, char** argv) {
@@ -85,6 +88,7 @@ Options parse(int argc, char** argv) {
       else if (v == "fine-tune") o.start = lirf::LirfStart::fine_tune;
       else throw lirf::Error("door_locking", "--start needs scratch or fine-tune", v);
     }
+    else if (a == "--threads") o.threads = std::stoi(value());
     else throw lirf::Error("door_locking", "unknown option", a);
   }
   lirf::require(o.scale > 0 && std::isfinite(o.scale), "door_locking", "--scale must be > 0", o.scale);
@@ -115,6 +119,7 @@ lirf::LirfPipelineConfig config(const Options& o) {
   c.irf_refresh.steps = 100;  // two probe episodes each: 0.2 probe steps per task step
   c.irf_refresh.recent = 200;
   c.task_sac.buffer_size = std::max(c.vice_steps, c.lirf_steps);
+  c.task_sac.threads = c.probe_sac.threads = o.threads;  // bit-identical results either way
   c.task_sac.learning_starts = 1000;
   c.probe_sac.buffer_size = c.irf_steps;
   c.probe_sac.learning_starts = 1000;

@@ -60,6 +60,7 @@ int main(int argc, char** argv) try {
   cfg.positives = 110;
   cfg.task_sac.buffer_size = steps;
   cfg.task_sac.learning_starts = 1000;
+  cfg.task_sac.threads = 2;  // bit-identical to one thread, faster on two cores
   World stage1_world;
   lirf::Lirf<World> stages(stage1_world, cfg);
   stages.load(ckpt, lirf::Stage::vice);
