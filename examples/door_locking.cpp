@@ -107,7 +107,7 @@ lirf::LirfPipelineConfig config(const Options& o) {
   // doors: pi_R learns not to shut them, or LIRF would learn to leave doors open for it to shut).
   c.negative_rollouts = lirf::NegativeRollouts::mixed;
   c.irf_steps = scaled(40'000, o.scale);  // 800 probe episodes
-  c.lirf_steps = scaled(300'000, o.scale);
+  c.lirf_steps = scaled(500'000, o.scale);  // seed 1 was still rising at 300k (README)
   // pi_T starts from scratch (fine-tuned on the plain door it lost pi_T^0's door closing on
   // every seed measured), and a copy of pi_R keeps learning on pi_T's outcomes so that pi_T
   // cannot settle on states the stage-3 pi_R misjudges (irf_refresh.hpp; README: measured).
