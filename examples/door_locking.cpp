@@ -16,7 +16,7 @@
 //                [--start S] [--threads N]
 //   --redo STAGE runs STAGE (vice, negatives, irf, lirf) and those after it again, keeping
 //   the checkpoint's earlier stages (e.g. --redo lirf after changing stage 4's settings).
-//   --gt also trains the GT-state baseline (the same task budget again, ~+60% time).
+//   --gt also trains the GT-state baseline (the same task budget again, about one stage 4 more).
 //   --scale multiplies every training budget (0.1 for a smoke run).
 //   --verdict least (default) or final: D* is the least D(o_t) over pi_R's frames, or D(o*) as
 //   in the paper (irf.hpp), for Eq. 2, Verify and the IRF figures alike.
