@@ -104,8 +104,8 @@ class Sac {
     target_entropy_ = std::isnan(cfg_.target_entropy) ? Scalar(-ActDim) : Scalar(cfg_.target_entropy);
     dist_.log_std_min = static_cast<Scalar>(cfg_.log_std_min);
     dist_.log_std_max = static_cast<Scalar>(cfg_.log_std_max);
-    act_dist_.log_std_min = dist_.log_std_min;
-    act_dist_.log_std_max = dist_.log_std_max;
+    next_dist_.log_std_min = act_dist_.log_std_min = dist_.log_std_min;
+    next_dist_.log_std_max = act_dist_.log_std_max = dist_.log_std_max;
     act_in_.resize(ObsDim, 1);
     noise_ = Matrix::Zero(ActDim, 1);
     actor_grad_ = Vector::Zero(Actor::num_params);
@@ -125,10 +125,7 @@ class Sac {
       act_dist_.sample(head, rng);
       a = act_dist_.action().col(0);
     }
-    if (!a.allFinite())
-      throw Error("Sac::act", "non-finite action after " + to_text(stats_.updates) + " updates",
-                  to_text(a.transpose()));
-    return a;
+    return finite(a, "Sac::act");
   }
 
   // What to do while collecting data: uniform-random before learning_starts, else a sample
@@ -147,11 +144,7 @@ class Sac {
     noise_started_ = true;
     act_in_.col(0) = o;
     act_dist_.sample_with(actor_.forward(act_in_, act_cache_), noise_);
-    const Action a = act_dist_.action().col(0);
-    if (!a.allFinite())
-      throw Error("Sac::collect_action", "non-finite action after " + to_text(stats_.updates) + " updates",
-                  to_text(a.transpose()));
-    return a;
+    return finite(act_dist_.action().col(0), "Sac::collect_action");
   }
 
   // The training loop calls this before each episode: correlated noise starts afresh.
@@ -181,8 +174,6 @@ class Sac {
     // Both lanes' noise is drawn here, in the serial order, so that threads = 2 gives the same
     // numbers as threads = 1.
     dist_.draw(b, rng);
-    next_dist_.log_std_min = dist_.log_std_min;
-    next_dist_.log_std_max = dist_.log_std_max;
     next_dist_.draw(b, rng);
 
     // 1. a~ ~ pi(.|s), reparameterised and kept for the actor step; a' ~ pi(.|s') for step 3.
@@ -219,7 +210,7 @@ class Sac {
       q_opt_[k].step(q_[k].params(), q_grad_[k]);
     };
     both([&] { fit_critic(0); }, [&] { fit_critic(1); });
-    const Scalar critic_loss = Scalar(0) + lane_loss[0] + lane_loss[1];
+    const Scalar critic_loss = lane_loss[0] + lane_loss[1];
     if (!std::isfinite(critic_loss))
       throw Error("Sac::update", "non-finite critic loss at update " + to_text(stats_.updates + 1),
                   to_text(critic_loss));
@@ -302,6 +293,12 @@ class Sac {
   }
 
  private:
+  Action finite(const Action& a, const char* where) const {
+    if (!a.allFinite())
+      throw Error(where, "non-finite action after " + to_text(stats_.updates) + " updates", to_text(a.transpose()));
+    return a;
+  }
+
   // Runs f0 and f1, side by side when cfg_.threads == 2 (they must touch disjoint state).
   template <class F0, class F1> void both(F0&& f0, F1&& f1) {
     if (cfg_.threads == 2) {
