@@ -53,6 +53,7 @@ struct Options {
   lirf::IrfVerdict verdict = lirf::IrfVerdict::least;
   lirf::LirfStart start = lirf::LirfStart::from_scratch;
   int threads = 2;
+  int retries = 0;
 };
 
 Options parse(int argc, char** argv) {
@@ -89,6 +90,7 @@ Options parse(int argc, char** argv) {
       else throw lirf::Error("door_locking", "--start needs scratch or fine-tune", v);
     }
     else if (a == "--threads") o.threads = std::stoi(value());
+    else if (a == "--retries") o.retries = std::stoi(value());
     else throw lirf::Error("door_locking", "unknown option", a);
   }
   lirf::require(o.scale > 0 && std::isfinite(o.scale), "door_locking", "--scale must be > 0", o.scale);
@@ -115,6 +117,7 @@ lirf::LirfPipelineConfig config(const Options& o) {
   // D* is the least D over the probe's frames unless --verdict final (the paper's D(o*)): a
   // learned pi_R sometimes pulls an unlocked door open and pushes it shut again.
   c.lirf.verdict = o.verdict;
+  c.lirf.retries = o.retries;
   c.irf_refresh.every = 10;   // task episodes between refreshes
   c.irf_refresh.steps = 100;  // two probe episodes each: 0.2 probe steps per task step
   c.irf_refresh.recent = 200;

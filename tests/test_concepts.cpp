@@ -110,7 +110,7 @@ TEST_CASE("History stacks the last H observations newest first and refills on re
   CHECK(o == lirf::Vec<6>(1, 1, 1, 1, 1, 1));
   CHECK(env.success());
   env.step(lirf::Vec<1>(2));
-  CHECK(env.refresh() == lirf::Vec<6>(3, 2, 3, 2, 3, 2));
+  CHECK(env.resume(rng) == lirf::Vec<6>(3, 2, 3, 2, 3, 2));
   auto probe = env.probe();
   static_assert(std::same_as<decltype(probe)::Observation, lirf::Vec<3>>);
   CHECK(probe.reset(rng) == lirf::Vec<3>(1, 1, 1));
@@ -132,12 +132,12 @@ TEST_CASE("TimeFeature appends the time left and ends the episode at the horizon
   CHECK(last.observation == lirf::Vec<5>(5, 5, 4, 4, 0));
   CHECK(env.observe() == last.observation);
   CHECK(lirf::frame(env) == lirf::Vec<2>(5, 5));
-  // restore and refresh start a new episode from the world as it is; the history refills too.
+  // restore and resume start a new episode from the world as it is; the history refills too.
   o = env.restore(Coin::State(1, 1, 1));
   CHECK(o == lirf::Vec<5>(1, 1, 1, 1, 1));
   CHECK(env.success());
   env.step(lirf::Vec<1>(2));
-  CHECK(env.refresh() == lirf::Vec<5>(3, 2, 3, 2, 1));
+  CHECK(env.resume(rng) == lirf::Vec<5>(3, 2, 3, 2, 1));
   CHECK(env.elapsed() == 0);
   // The probe gets a clock of its own (Coin's probe horizon is 2).
   auto probe = env.probe();

@@ -530,6 +530,122 @@ TEST_CASE("LIRF pays D for t below T and D plus lambda D of o star at T") {
   CHECK(dense.reward(env, {env.observe(), 0, false}, 8, true) == shut);
 }
 
+namespace {
+// MiniDoor that counts reset() calls: a re-perform starts without one.
+struct CountingDoor : MiniDoor {
+  int resets = 0;
+  Observation reset(lirf::Rng& rng) {
+    ++resets;
+    return MiniDoor::reset(rng);
+  }
+};
+static_assert(lirf::InteractiveEnvironment<CountingDoor>);
+
+// A scripted learner for the training loop: pushes the door shut and turns the latch by `turn`
+// x 30 degrees on the first step of each episode; records each episode's first observation.
+struct ScriptedLearner {
+  using Observation = Vec<3>;
+  using Action = Vec<2>;
+  Scalar turn = -1;
+  int t = 0;
+  std::vector<Vec<3>> starts;
+  void begin_episode() { t = 0; }
+  Action act(const Observation&, lirf::Rng&, bool) const { return Action(1, 0); }
+  Action collect_action(const Observation& o, lirf::Rng&) {
+    if (t == 0) starts.push_back(o);
+    return Action(1, t++ == 0 ? turn : Scalar(0));
+  }
+  void observe(const Observation&, const Action&, Scalar, const Observation&, bool) {}
+  void train_step(lirf::Rng&) {}
+};
+static_assert(lirf::Agent<ScriptedLearner, CountingDoor>);
+}  // namespace
+
+TEST_CASE("Verify-aware training re-performs from the world the probe left after a failed verdict") {
+  const SliderD d;
+  auto probe = pull(0.7f);
+  lirf::Rng rng(4);
+  SUBCASE("a lock on the second attempt ends the streak") {
+    // Start at 80-100 degrees: one turn leaves 50-70 (the pull opens the door: D* low), the
+    // re-perform turns it to 20-40 and locks (D* = D(shut) > 0.5), then a fresh reset.
+    CountingDoor env;
+    ScriptedLearner pi_t;
+    lirf::LirfConfig cfg;
+    cfg.retries = 9;
+    const auto stats = lirf::train_lirf(env, pi_t, d, probe, cfg, 8 * MiniDoor::horizon, rng);
+    CHECK(stats.episodes == 8);
+    CHECK(stats.retried == 4);
+    CHECK(env.resets == 4 + 1);  // the loop begins a ninth episode after the last step
+    REQUIRE(pi_t.starts.size() == 8);
+    for (std::size_t e = 1; e < 8; e += 2) {
+      // Three pulls of 0.3 opened the slider to 0.9; the latch is where the first attempt left it.
+      CHECK(pi_t.starts[e][0] == doctest::Approx(0.9));
+      CHECK(pi_t.starts[e - 1][0] >= 0.5f);
+    }
+  }
+  SUBCASE("never more than `retries` re-performs in a row") {
+    CountingDoor env;
+    ScriptedLearner idle;
+    idle.turn = 0;  // never locks
+    lirf::LirfConfig cfg;
+    cfg.retries = 2;
+    const auto stats = lirf::train_lirf(env, idle, d, probe, cfg, 9 * MiniDoor::horizon, rng);
+    CHECK(stats.retried == 6);  // reset, again, again; three times
+    CHECK(env.resets == 3 + 1);
+  }
+  SUBCASE("retries = 0 is Alg. 1: every episode from reset") {
+    CountingDoor env;
+    ScriptedLearner idle;
+    idle.turn = 0;
+    const auto stats = lirf::train_lirf(env, idle, d, probe, {}, 5 * MiniDoor::horizon, rng);
+    CHECK(stats.retried == 0);
+    CHECK(env.resets == 5 + 1);
+  }
+  SUBCASE("bad settings name the field") {
+    lirf::LirfConfig bad;
+    bad.retries = -1;
+    CHECK(contains(error_text([&] { bad.validate(); }), "retries"));
+    bad.retries = 1;
+    bad.retry_threshold = 1;
+    CHECK(contains(error_text([&] { bad.validate(); }), "retry_threshold"));
+  }
+}
+
+TEST_CASE("a re-perform after a refresh round starts from the world the probe left") {
+  // The refresh trains pi_R on restored examples, which moves the world; the re-perform must
+  // start from the probe's outcome all the same. The reference pays the same verdict without
+  // refreshing, through a copy of the same pi_R.
+  lirf::Rng rng(6);
+  World env;
+  TinyProbe pi_r(tiny_sac(), rng);
+  TinyProbe same = pi_r;
+  const SliderD d;
+  const auto p = lirf::draw_positives(env, 4, rng);
+  std::vector<MiniDoor::State> n{MiniDoor::State(0, 60 * deg), MiniDoor::State(1, 90 * deg)};
+  lirf::IrfRefreshConfig every_episode;
+  every_episode.every = 1;
+  every_episode.steps = 2 * MiniDoor::Probe::horizon;
+  lirf::LirfConfig cfg;
+  cfg.retries = 1;
+  cfg.retry_threshold = Scalar(0.999);  // whatever this untrained probe does, re-perform
+  lirf::RefreshedLirfReward<World, TinyProbe, SliderD> refreshed(
+      d, pi_r, cfg, lirf::IrfRefresh<World, TinyProbe, SliderD>(pi_r, d, p, n, every_episode, rng.split()),
+      lirf::Rng(11));
+  lirf::LirfReward<SliderD, TinyProbe> plain(d, same, cfg, lirf::Rng(11));
+  const MiniDoor::State s_T(0, 60 * deg);
+  env.restore(s_T);
+  const lirf::Step<World::Observation> step{env.observe(), 0, true};
+  plain.reward(env, step, MiniDoor::horizon, true);
+  const MiniDoor::State after_probe = env.state();
+  env.restore(s_T);
+  refreshed.reward(env, step, MiniDoor::horizon, true);
+  CHECK(refreshed.refresh().stats().refreshes == 1);
+  CHECK(refreshed.stats().last_d_star == plain.stats().last_d_star);
+  CHECK(env.state() == after_probe);
+  CHECK(refreshed.resume_next(env));
+  CHECK_FALSE(refreshed.resume_next(env));  // asked once per episode
+}
+
 TEST_CASE("IRF and LIRF rewards do not allocate once sized") {
   lirf::Rng rng(5);
   World env;

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "lirf/core/history.hpp"
+#include "lirf/core/time_feature.hpp"
 #include "lirf/envs/bullet/door.hpp"
 
 using lirf::Rng;
@@ -320,6 +322,41 @@ TEST_CASE("probe reset moves only the robot") {
   // The probe sees the handle, the task sees the knob.
   CHECK(o.segment<3>(12).isApprox(world.handle_position()));
   CHECK(world.observe().segment<3>(12).isApprox(world.knob_position()));
+}
+
+TEST_CASE("resume after the probe brings the task hand home and keeps door and latch") {
+  DoorLock world;
+  Rng rng(10);
+  world.restore(closed_door(120));  // unlocked: the probe's pull opens it
+  const double widest = scripted_pull(world, rng);
+  REQUIRE(widest > 5 * deg);
+  REQUIRE(world.grasp() == DoorGrasp::handle);  // the scripted probe is still holding on
+  const DoorLock::State before = world.state();
+  const double latch = world.latch_angle(), opening = world.door_angle();
+  const auto o = lirf::resume(world, rng);
+  const DoorLock::State after = world.state();
+  CHECK(after.leaf == before.leaf);
+  CHECK(after.knob == before.knob);
+  CHECK(after.frame == before.frame);
+  CHECK(after.locked == before.locked);
+  CHECK(world.latch_angle() == doctest::Approx(latch).epsilon(1e-9));
+  CHECK(world.door_angle() == doctest::Approx(opening).epsilon(1e-9));
+  CHECK_FALSE(world.locked());
+  CHECK(after.grasp == DoorGrasp::none);
+  CHECK(o[6] == 0);
+  // The hand is back within the reset jitter of its start pose, upright and at rest.
+  for (int i = 0; i < 3; ++i)
+    CHECK(std::abs(o[i] - DoorLock::hand_start[i]) <= DoorLock::hand_jitter + 1e-6);
+  CHECK(o[3] == doctest::Approx(0));
+  CHECK(o[4] == doctest::Approx(1));
+  CHECK(after.hand.linear_velocity == std::array<btScalar, 3>{});
+  // Wrappers restart from it (history refilled, clock at the start).
+  lirf::TimeFeature<lirf::History<DoorLock, 2>> wrapped;
+  wrapped.restore(before);
+  const auto w = lirf::resume(wrapped, rng);
+  CHECK(w[17 + 6] == 0);
+  CHECK(w.segment<17>(0) == w.segment<17>(17));
+  CHECK(w[34] == 1);
 }
 
 TEST_CASE("reset starts the hand clear of the open door") {

@@ -94,4 +94,15 @@ auto frame(const E& e) {
 }
 template <class E> using FrameOf = std::remove_cvref_t<decltype(frame(std::declval<const E&>()))>;
 
+// A new task episode from the world as it is now, without reset: LIRF+Verify's re-perform after
+// the probe had the world. A world may offer resume(rng) for what the hand-over means to it (the
+// bundled door brings the task robot back to its start pose; the door and latch stay as they
+// are); wrappers such as History and TimeFeature restart their history and clock through it.
+// Otherwise the task episode starts from observe().
+template <class E>
+auto resume(E& e, Rng& rng) {
+  if constexpr (requires { e.resume(rng); }) return e.resume(rng);
+  else return e.observe();
+}
+
 }  // namespace lirf

@@ -40,9 +40,9 @@ class History {
 
   Observation observe() const { return stack_; }
 
-  // Restarts the history from the world as it is now, without resetting it: after the world was
-  // moved through another view (a probe), the stacked frames would otherwise be stale.
-  Observation refresh() { return fill(env_.observe()); }
+  // Restarts the history from the world as it is now (lirf::resume), without resetting it: after
+  // the world was moved through another view (a probe), the stacked frames would be stale.
+  Observation resume(Rng& rng) { return fill(lirf::resume(env_, rng)); }
 
   const Env& base() const { return env_; }
   Env& base() { return env_; }

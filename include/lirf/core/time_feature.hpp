@@ -10,7 +10,7 @@
 // rather than a truncation (Pardo et al., "Time Limits in Reinforcement Learning", 2018).
 //
 // The wrapper forwards everything else (state, restore, success, the probe, frame) to Env, so it
-// composes with History: TimeFeature<History<DoorLock, 2>>. restore() and refresh() restart the
+// composes with History: TimeFeature<History<DoorLock, 2>>. restore() and resume() restart the
 // clock: they start a new episode from the world as it is.
 //
 // The probe: ProbeClock::own gives it a clock of its own (TimeFeature of Env's probe view);
@@ -51,11 +51,9 @@ class TimeFeature {
   Observation observe() const { return with_time(env_.observe()); }
   int elapsed() const { return t_; }  // steps since the clock last started
 
-  // A new episode from the world as it is now (after a probe moved it): the clock restarts.
-  Observation refresh() {
-    if constexpr (requires { env_.refresh(); }) return start(env_.refresh());
-    else return start(env_.observe());
-  }
+  // A new episode from the world as it is now (after a probe moved it; lirf::resume): the clock
+  // restarts.
+  Observation resume(Rng& rng) { return start(lirf::resume(env_, rng)); }
 
   const Env& base() const { return env_; }
   Env& base() { return env_; }

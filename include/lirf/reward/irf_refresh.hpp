@@ -105,9 +105,20 @@ class RefreshedLirfReward {
     if (!last) return eq2_.reward(env, s, t, last);
     const State s_T = env.state();  // before the probe moves the world
     const Scalar r = eq2_.reward(env, s, t, last);
-    refresh_.after_episode(env, s_T);  // the loop resets the world next
+    if (!eq2_.retry_due()) {
+      refresh_.after_episode(env, s_T);  // the loop resets the world next
+      return r;
+    }
+    // A re-perform starts from the world as the probe left it, which a refresh round moves.
+    const State after_probe = env.state();
+    const long rounds = refresh_.stats().refreshes;
+    refresh_.after_episode(env, s_T);
+    if (refresh_.stats().refreshes != rounds) env.restore(after_probe);
     return r;
   }
+
+  template <class Env>
+  bool resume_next(Env& env) { return eq2_.resume_next(env); }
 
   const LirfRewardStats& stats() const { return eq2_.stats(); }
   const IrfRefresh<World, ProbeAgent, C>& refresh() const { return refresh_; }

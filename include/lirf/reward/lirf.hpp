@@ -11,6 +11,14 @@
 // probe view (the Manual IRF baseline). At the last step the world is left as the probe left
 // it; the training loop resets it next.
 //
+// Verify-aware training (LirfConfig::retries, off by default). LIRF+Verify re-performs pi_T from
+// the world as the probe left it whenever D* <= 0.5: a door the probe pulled open, the hand at
+// the handle, the latch wherever the failed attempt left it. Alg. 1 trains pi_T only from
+// reset(), so those states are new to it (on the bundled door it mostly stands still there; README).
+// With retries = k, an episode whose D* <= retry_threshold is followed by one that starts from
+// the world as it is (the loop's resume_next), at most k in a row, as Verify would run it; it is
+// paid Eq. 2 like any other. No ground truth is read: the decision is the verdict itself.
+//
 // From scratch or fine-tuned: the reward does not care which agent it pays. The pipeline
 // (pipeline.hpp) either starts pi_T fresh or copies pi_T^0's networks, optimisers and
 // temperature into it (LirfStart), with an empty replay buffer since pi_T^0's stored rewards
@@ -28,10 +36,15 @@ struct LirfConfig {
   double lambda = 1000;             // weight of the interactive term (paper, Appendix A.5)
   bool deterministic_probe = true;  // run pi_R's mode, as in evaluation
   IrfVerdict verdict = IrfVerdict::final_frame;  // D(o*) as the paper; see irf.hpp
+  int retries = 0;                  // Verify-aware training: re-performs in a row (0: Alg. 1)
+  Scalar retry_threshold = Scalar(0.5);  // re-perform after D* <= this (Verify's threshold)
 
   void validate() const {
     require(std::isfinite(lambda) && lambda >= 0, "LirfConfig", "lambda must be finite and >= 0", lambda);
     validate_verdict(verdict, "LirfConfig");
+    require(retries >= 0, "LirfConfig", "retries must be >= 0", retries);
+    require(std::isfinite(retry_threshold) && retry_threshold >= 0 && retry_threshold < 1, "LirfConfig",
+            "retry_threshold must be in [0, 1)", retry_threshold);
   }
 };
 
@@ -39,6 +52,7 @@ struct LirfRewardStats {
   long episodes = 0;            // terminal terms paid
   double last_d_star = 0;       // D(o*) of the last episode
   double mean_d_star = 0;       // running mean of D(o*)
+  long retried = 0;             // episodes started from the world as it was (Verify-aware training)
 };
 
 template <class C, class ProbePolicy>
@@ -58,8 +72,22 @@ class LirfReward {
       ++stats_.episodes;
       stats_.last_d_star = d_star;
       stats_.mean_d_star += (d_star - stats_.mean_d_star) / double(stats_.episodes);
+      retry_ = d_star <= cfg_.retry_threshold && streak_ < cfg_.retries;
     }
     return r;
+  }
+
+  // Whether the episode just paid is followed by a re-perform from the world as it is.
+  bool retry_due() const { return retry_; }
+
+  // The loop asks this before every episode (the first included).
+  template <class Env>
+  bool resume_next(Env&) {
+    const bool again = retry_;
+    retry_ = false;
+    streak_ = again ? streak_ + 1 : 0;
+    stats_.retried += again;
+    return again;
   }
 
   const LirfRewardStats& stats() const { return stats_; }
@@ -71,6 +99,8 @@ class LirfReward {
   LirfConfig cfg_;
   Rng rng_;
   LirfRewardStats stats_;
+  bool retry_ = false;  // the last verdict asks for a re-perform
+  int streak_ = 0;      // re-performs in a row so far
 };
 
 // Stage 4 as one call: trains `agent` (pi_T) for `steps` environment steps against Eq. 2.

@@ -261,6 +261,7 @@ class Lirf {
       w.put_int("lirf/episodes", lirf_stats_.episodes);
       w.put_scalar("lirf/mean_d_star", lirf_stats_.mean_d_star);
       w.put_scalar("lirf/last_d_star", lirf_stats_.last_d_star);
+      w.put_int("lirf/retried", lirf_stats_.retried);
       if constexpr (learned_probe) {
         if (refreshed_) {
           save_learner(w, "probe_refreshed", *refreshed_);
@@ -305,6 +306,7 @@ class Lirf {
       lirf_stats_.episodes = r.get_int("lirf/episodes");
       lirf_stats_.mean_d_star = r.get_scalar("lirf/mean_d_star");
       lirf_stats_.last_d_star = r.get_scalar("lirf/last_d_star");
+      lirf_stats_.retried = r.has("lirf/retried") ? r.get_int("lirf/retried") : 0;  // older files: none
       if constexpr (learned_probe) {
         if (r.has("refresh/refreshes")) {
           start_refreshed_probe();

@@ -4,7 +4,8 @@
 //   2. keep the world, run pi_R in the probe view; o* is the frame afterwards;
 //   3. stop if D(o*) > 0.5 or after 10 iterations; else keep the world and repeat from 1.
 // (VerifyConfig::verdict = IrfVerdict::least judges the least D over the probe's frames.)
-// The world is never reset in between: the task policy resumes from env.observe().
+// The world is never reset in between: the task policy resumes from it as it is (lirf::resume;
+// on the bundled door the task robot's hand returns to its start pose, the door and latch stay).
 //
 // Verifier is the runtime component for robot code: any InteractiveEnvironment, a task Policy,
 // a probe Policy (learned pi_R or scripted) and a Classifier; it never reads success(). The
@@ -74,16 +75,13 @@ class Verifier {
     return r;
   }
 
-  // One task episode from env.observe(), without reset.
+  // One task episode from the world as it is (lirf::resume), without reset.
   template <InteractiveEnvironment Env>
     requires PolicyFor<TaskPolicy, Env>
   void perform(Env& env, Rng& rng) {
     if constexpr (requires { pi_t_.begin_episode(); }) pi_t_.begin_episode();
-    // The probe moved the world through its own view; a history wrapper restarts from now.
-    auto obs = [&] {
-      if constexpr (requires { env.refresh(); }) return env.refresh();
-      else return env.observe();
-    }();
+    // The probe had the world; the task robot takes it back as it is (history and clock restart).
+    auto obs = resume(env, rng);
     for (int t = 0; t < Env::horizon; ++t) {
       const auto s = env.step(pi_t_.act(obs, rng, cfg_.deterministic));
       obs = s.observation;

@@ -21,8 +21,10 @@ concept Agent = PolicyFor<A, E> &&
     };
 
 // reward(env, step, t, last): what the agent is paid for the transition just taken; `t` counts
-// steps from 1 in the episode, `last` is true on its final step. begin_episode(env) is optional
-// (and so is the agent's begin_episode(), e.g. Sac's correlated exploration noise).
+// steps from 1 in the episode, `last` is true on its final step. Optional: begin_episode(env);
+// resume_next(env), true when the next episode is to start from the world as it is (resume())
+// instead of env.reset(), as LIRF's Verify-aware training asks after a failed verdict; and the
+// agent's begin_episode() (e.g. Sac's correlated exploration noise).
 template <class R, class E>
 concept RewardSource = Environment<E> &&
     requires(R& r, E& env, const Step<typename E::Observation>& s, int t, bool last) {
@@ -56,9 +58,12 @@ void train(Env& env, A& agent, R& reward, long steps, Rng& rng, OnEpisode&& on_e
   require(steps >= 0, "train", "steps must be >= 0", steps);
   EpisodeInfo info;
   auto begin = [&] {
+    bool again = false;
+    if constexpr (requires { { reward.resume_next(env) } -> std::convertible_to<bool>; })
+      again = reward.resume_next(env);
     if constexpr (requires { reward.begin_episode(env); }) reward.begin_episode(env);
     if constexpr (requires { agent.begin_episode(); }) agent.begin_episode();
-    return env.reset(rng);
+    return again ? resume(env, rng) : env.reset(rng);
   };
   auto obs = begin();
   int t = 0;

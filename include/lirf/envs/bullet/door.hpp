@@ -195,6 +195,20 @@ class Door : public DoorSpec {
     return {observe(), success() ? Scalar(1) : Scalar(0), false};
   }
 
+  // A task episode from the world as it is (lirf::resume: LIRF+Verify's re-perform). The probe
+  // started its robot at the pull handle and left it there; the task robot comes back at its own
+  // start pose, as after reset(), jittered, releasing any grasp. The door, its motion and the
+  // latch stay as they are. (Resuming with the hand wherever the probe left it, the learned
+  // pi_T mostly stood still: LIRF+Verify 0.60 on seed 1 against 0.96 with this; README.)
+  Observation resume(Rng& rng) {
+    State s = state();
+    s.hand = bullet::at_rest(btTransform(btMatrix3x3::getIdentity(), jittered_start(rng)));
+    s.grasp = DoorGrasp::none;
+    s.grasp_pivot = {};
+    s.grip = 0;
+    return restore(s);
+  }
+
   Observation observe() const { return observe_with(knob_->getCenterOfMassPosition()); }
 
   // What the success classifier D judges: the scene without the robot — door angle, closed
@@ -316,7 +330,7 @@ class Door : public DoorSpec {
     return make_state(btVector3(0, 0, 0), 0.7, 2.3, vec(hand_start), 0, 0, false);
   }
   static btVector3 random_frame(Rng& rng) {
-    btVector3 f;
+    btVector3 f(0, 0, 0);
     for (int i = 0; i < 3; ++i) f[i] = btScalar(rng.uniform(-frame_range[i], frame_range[i]));
     return f;
   }
