@@ -23,6 +23,7 @@
 
 #include "lirf/envs/bullet/blocks.hpp"
 #include "lirf/envs/bullet/door.hpp"
+#include "lirf/io/parse.hpp"
 #include "lirf/envs/bullet/valve.hpp"
 
 namespace {
@@ -138,10 +139,17 @@ RawRates raw_bullet_tower(int steps, int builds) {
 int main(int argc, char** argv) {
   long seed = 1;
   double scale = 1;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--seed")) seed = std::atol(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--scale")) scale = std::atof(argv[i + 1]);
-    else { std::fprintf(stderr, "unknown option %s\n", argv[i]); return 2; }
+  try {
+    for (int i = 1; i < argc; i += 2) {
+      if (i + 1 >= argc) throw lirf::Error("env_step", "option needs a value", argv[i]);
+      if (!std::strcmp(argv[i], "--seed")) seed = lirf::parse_number<long>(argv[i + 1], "env_step", argv[i]);
+      else if (!std::strcmp(argv[i], "--scale")) scale = lirf::parse_number<double>(argv[i + 1], "env_step", argv[i]);
+      else throw lirf::Error("env_step", "unknown option", argv[i]);
+    }
+    lirf::require(scale > 0, "env_step", "--scale must be > 0", scale);
+  } catch (const lirf::Error& e) {
+    std::fprintf(stderr, "env_step: %s\n", e.what());
+    return 2;
   }
   auto episodes = [&](int n) { return std::max(1, int(n * scale)); };
   lirf::Rng rng(static_cast<std::uint64_t>(seed));

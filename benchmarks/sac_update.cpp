@@ -6,15 +6,19 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "lirf/io/parse.hpp"
 #include "lirf/rl/sac.hpp"
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   long updates = 2000;
   int threads = 1;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--updates")) updates = std::atol(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
+  for (int i = 1; i < argc; i += 2) {
+    if (i + 1 >= argc) throw lirf::Error("sac_update", "option needs a value", argv[i]);
+    if (!std::strcmp(argv[i], "--updates")) updates = lirf::parse_number<long>(argv[i + 1], "sac_update", argv[i]);
+    else if (!std::strcmp(argv[i], "--threads")) threads = lirf::parse_number<int>(argv[i + 1], "sac_update", argv[i]);
+    else throw lirf::Error("sac_update", "unknown option", argv[i]);
   }
+  lirf::require(updates > 0, "sac_update", "--updates must be positive", updates);
   lirf::Rng rng(1);
   lirf::SacConfig cfg;
   cfg.threads = threads;
@@ -29,4 +33,8 @@ int main(int argc, char** argv) {
   for (long i = 0; i < updates; ++i) sac.update(rng);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("sac_update threads=%d updates=%ld seconds=%.3f updates_per_s=%.1f\n", threads, updates, s, updates / s);
+  return 0;
+} catch (const lirf::Error& e) {
+  std::fprintf(stderr, "sac_update: %s\n", e.what());
+  return 1;
 }

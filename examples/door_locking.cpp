@@ -13,7 +13,7 @@
 // A checkpoint is written after every stage; a second run resumes after the last finished one.
 //
 //   door_locking [--seed N] [--out DIR] [--fresh] [--redo STAGE] [--gt] [--scale F] [--verdict V]
-//                [--start S] [--threads N]
+//                [--start S] [--threads N] [--retries K]
 //   --redo STAGE runs STAGE (vice, negatives, irf, lirf) and those after it again, keeping
 //   the checkpoint's earlier stages (e.g. --redo lirf after changing stage 4's settings).
 //   --gt also trains the GT-state baseline (the same task budget again, about one stage 4 more).
@@ -24,6 +24,8 @@
 //   pi_T^0 (LirfStart).
 //   --threads 2 (default) or 1: threads per SAC update (SacConfig::threads); the numbers are
 //   the same either way, 1 suits two runs side by side on two cores.
+//   --retries K (default 0): Verify-aware training (LirfConfig::retries): after a failed
+//   verdict, up to K task episodes in a row continue from the world as it is, as Verify would.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -34,6 +36,7 @@
 
 #include "lirf/envs/bullet/door.hpp"
 #include "lirf/io/csv.hpp"
+#include "lirf/io/parse.hpp"
 #include "lirf/io/progress.hpp"
 #include "lirf/lirf.hpp"
 #include "lirf/reward/all.hpp"
@@ -64,7 +67,8 @@ Options parse(int argc, char** argv) {
       if (i + 1 >= argc) throw lirf::Error("door_locking", "option needs a value", a);
       return argv[++i];
     };
-    if (a == "--seed") o.seed = std::stoull(value());
+    auto number = [&]<class T>(T& out) { out = lirf::parse_number<T>(value(), "door_locking", a); };
+    if (a == "--seed") number(o.seed);
     else if (a == "--out") o.out = value();
     else if (a == "--fresh") o.fresh = true;
     else if (a == "--redo") {
@@ -76,7 +80,7 @@ Options parse(int argc, char** argv) {
       if (!known) throw lirf::Error("door_locking", "--redo needs vice, negatives, irf or lirf", s);
     }
     else if (a == "--gt") o.gt = true;
-    else if (a == "--scale") o.scale = std::stod(value());
+    else if (a == "--scale") number(o.scale);
     else if (a == "--verdict") {
       const std::string v = value();
       if (v == "least") o.verdict = lirf::IrfVerdict::least;
@@ -89,8 +93,8 @@ Options parse(int argc, char** argv) {
       else if (v == "fine-tune") o.start = lirf::LirfStart::fine_tune;
       else throw lirf::Error("door_locking", "--start needs scratch or fine-tune", v);
     }
-    else if (a == "--threads") o.threads = std::stoi(value());
-    else if (a == "--retries") o.retries = std::stoi(value());
+    else if (a == "--threads") number(o.threads);
+    else if (a == "--retries") number(o.retries);
     else throw lirf::Error("door_locking", "unknown option", a);
   }
   lirf::require(o.scale > 0 && std::isfinite(o.scale), "door_locking", "--scale must be > 0", o.scale);

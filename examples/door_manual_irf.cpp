@@ -15,6 +15,7 @@
 #include <string>
 
 #include "lirf/envs/bullet/door.hpp"
+#include "lirf/io/parse.hpp"
 #include "lirf/io/progress.hpp"
 #include "lirf/lirf.hpp"
 #include "lirf/reward/all.hpp"
@@ -46,9 +47,9 @@ int main(int argc, char** argv) try {
       if (i + 1 >= argc) throw lirf::Error("door_manual_irf", "option needs a value", a);
       return argv[++i];
     };
-    if (a == "--seed") seed = std::stoull(value());
+    if (a == "--seed") seed = lirf::parse_number<std::uint64_t>(value(), "door_manual_irf", a);
     else if (a == "--checkpoint") ckpt = value();
-    else if (a == "--steps") steps = std::stol(value());
+    else if (a == "--steps") steps = lirf::parse_number<long>(value(), "door_manual_irf", a);
     else throw lirf::Error("door_manual_irf", "unknown option", a);
   }
   lirf::require(steps > 0, "door_manual_irf", "--steps must be positive", steps);

@@ -20,6 +20,7 @@
 #include "lirf/core/types.hpp"
 #include "lirf/io/checkpoint.hpp"
 #include "lirf/io/csv.hpp"
+#include "lirf/io/parse.hpp"
 #include "lirf/io/progress.hpp"
 #include "support/error_text.hpp"
 #include "support/temp_dir.hpp"
@@ -567,4 +568,19 @@ TEST_CASE("Progress rejects a non positive total and a bad interval") {
   CHECK_THROWS_AS(p.set_interval(std::numeric_limits<double>::infinity()), lirf::Error);
   CHECK(p.update(1));  // the real clock works too
   CHECK(contains(out.str(), "[x] step 1/10 (10%)"));
+}
+
+TEST_CASE("parse_number takes whole numbers of the asked type and names the option otherwise") {
+  CHECK(lirf::parse_number<int>("2", "prog", "--threads") == 2);
+  CHECK(lirf::parse_number<std::uint64_t>("18446744073709551615", "prog", "--seed") == 18446744073709551615ULL);
+  CHECK(lirf::parse_number<double>("0.05", "prog", "--scale") == 0.05);
+  CHECK(lirf::parse_number<long>("-3", "prog", "--steps") == -3);
+  for (const char* bad : {"", "two", "2x", " 2", "1.5", "+"}) {
+    CAPTURE(bad);
+    const std::string text = error_text([&] { lirf::parse_number<int>(bad, "prog", "--threads"); });
+    CHECK(contains(text, "prog: --threads needs an integer"));
+  }
+  CHECK(contains(error_text([&] { lirf::parse_number<double>("fast", "prog", "--scale"); }), "--scale needs a number"));
+  CHECK(contains(error_text([&] { lirf::parse_number<int>("99999999999", "prog", "--threads"); }), "in range"));
+  CHECK(contains(error_text([&] { lirf::parse_number<std::uint64_t>("-1", "prog", "--seed"); }), "(got -1)"));
 }

@@ -250,20 +250,23 @@ TEST_CASE("valve joints stay within the ROBEL limits and the speed limit") {
   CHECK(w.observe()[3] == doctest::Approx(0.4).epsilon(0.02));
 }
 
-TEST_CASE("valve probe reset moves only the claw") {
-  ScrewValve w;
-  Rng rng(13);
-  w.reset(rng);
-  for (int t = 0; t < 6; ++t) w.step(random_action(rng));
-  const State before = w.state();
-  const auto o = w.probe().reset(rng);
-  const State after = w.state();
-  CHECK(after.valve_angle == before.valve_angle);
-  CHECK(after.valve_velocity == before.valve_velocity);
-  CHECK(after.engaged == before.engaged);
-  for (int j = 0; j < ScrewValve::num_joints; ++j) {
-    CHECK(o[j] == doctest::Approx(ScrewValve::home[j % 3]));
-    CHECK(after.joint_velocity[j] == 0);
+TEST_CASE("valve probe reset and task resume move only the claw") {
+  for (const bool task : {false, true}) {
+    CAPTURE(task);
+    ScrewValve w;
+    Rng rng(13);
+    w.reset(rng);
+    for (int t = 0; t < 6; ++t) w.step(random_action(rng));
+    const State before = w.state();
+    const auto o = task ? lirf::resume(w, rng) : w.probe().reset(rng);
+    const State after = w.state();
+    CHECK(after.valve_angle == before.valve_angle);
+    CHECK(after.valve_velocity == before.valve_velocity);
+    CHECK(after.engaged == before.engaged);
+    for (int j = 0; j < ScrewValve::num_joints; ++j) {
+      CHECK(o[j] == doctest::Approx(ScrewValve::home[j % 3]));
+      CHECK(after.joint_velocity[j] == 0);
+    }
   }
 }
 

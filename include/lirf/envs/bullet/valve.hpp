@@ -111,14 +111,7 @@ class ScrewValve {
 
     explicit Probe(ScrewValve& world) : world_(&world) {}
     // Moves only the claw back to its rest pose; the valve keeps its angle, speed and lock.
-    Observation reset(Rng&) {
-      State s = world_->state();
-      for (int j = 0; j < num_joints; ++j) {
-        s.joint_position[j] = btScalar(home[j % 3]);
-        s.joint_velocity[j] = 0;
-      }
-      return world_->restore(s);
-    }
+    Observation reset(Rng&) { return world_->restore(claw_at_rest(world_->state())); }
     Step<Observation> step(const Action& a) { return world_->step(a, "ScrewValve::Probe::step"); }
     Observation observe() const { return world_->observe(); }
     ScrewValve& world() const { return *world_; }
@@ -139,6 +132,19 @@ class ScrewValve {
   }
 
   Step<Observation> step(const Action& action) { return step(action, "ScrewValve::step"); }
+
+  // A task episode from the world as it is (lirf::resume: LIRF+Verify's re-perform): the claw
+  // starts from its rest pose, as after reset() and as the probe does; the valve keeps its
+  // angle, speed and lock.
+  Observation resume(Rng&) { return restore(claw_at_rest(state())); }
+
+  static State claw_at_rest(State s) {
+    for (int j = 0; j < num_joints; ++j) {
+      s.joint_position[j] = btScalar(home[j % 3]);
+      s.joint_velocity[j] = 0;
+    }
+    return s;
+  }
 
   Observation observe() const {
     Observation o;
