@@ -251,6 +251,18 @@ int main(int argc, char** argv) try {
                 verify.false_claim_rate, tau.threshold, verify_tau.success_rate, verify_tau.mean_iterations,
                 verify_tau.false_claim_rate);
   table += line;
+  // The paper's Fig. 6: success had the budget been k perform-verify iterations.
+  auto by_budget = [&](const char* name, const lirf::VerifyEvaluation& ev) {
+    std::string row = std::string("| ") + name + " with at most k iterations, k = 1…" +
+                      std::to_string(ev.success_by_budget.size()) + " |";
+    for (double s : ev.success_by_budget) {
+      std::snprintf(line, sizeof line, " %.2f", s);
+      row += line;
+    }
+    table += row + " |\n";
+  };
+  by_budget("LIRF+Verify", verify);
+  by_budget("LIRF+Verify, calibrated,", verify_tau);
   if (opt.gt) {
     std::snprintf(line, sizeof line, "| GT-state reward | %.3f |\n", gt_success);
     table += line;
