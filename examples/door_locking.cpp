@@ -13,7 +13,7 @@
 // A checkpoint is written after every stage; a second run resumes after the last finished one.
 //
 //   door_locking [--seed N] [--out DIR] [--fresh] [--redo STAGE] [--gt] [--scale F] [--verdict V]
-//                [--start S] [--threads N] [--retries K]
+//                [--start S] [--threads N] [--retries K] [--correlation B]
 //   --redo STAGE runs STAGE (vice, negatives, irf, lirf) and those after it again, keeping
 //   the checkpoint's earlier stages (e.g. --redo lirf after changing stage 4's settings).
 //   --gt also trains the GT-state baseline (the same task budget again, about one stage 4 more).
@@ -26,6 +26,8 @@
 //   the same either way, 1 suits two runs side by side on two cores.
 //   --retries K (default 0): Verify-aware training (LirfConfig::retries): after a failed
 //   verdict, up to K task episodes in a row continue from the world as it is, as Verify would.
+//   --correlation B (default 0): stage 4's pi_T explores with AR(1) noise of lag-1 correlation B
+//   within an episode (SacConfig::exploration_correlation); 0 is SAC's own.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -57,6 +59,7 @@ struct Options {
   lirf::LirfStart start = lirf::LirfStart::from_scratch;
   int threads = 2;
   int retries = 0;
+  double correlation = 0;
 };
 
 Options parse(int argc, char** argv) {
@@ -95,6 +98,7 @@ Options parse(int argc, char** argv) {
     }
     else if (a == "--threads") number(o.threads);
     else if (a == "--retries") number(o.retries);
+    else if (a == "--correlation") number(o.correlation);
     else throw lirf::Error("door_locking", "unknown option", a);
   }
   lirf::require(o.scale > 0 && std::isfinite(o.scale), "door_locking", "--scale must be > 0", o.scale);
@@ -128,6 +132,12 @@ lirf::LirfPipelineConfig config(const Options& o) {
   c.task_sac.buffer_size = std::max(c.vice_steps, c.lirf_steps);
   c.task_sac.threads = c.probe_sac.threads = o.threads;  // bit-identical results either way
   c.task_sac.learning_starts = 1000;
+  // Stage 4's SAC (c.lirf_sac): the same as pi_T^0's, but --correlation B gives it AR(1)
+  // exploration noise (SacConfig::exploration_correlation). B = 0.9 taught the turn to seeds 3
+  // and 4, which never learned it with SAC's own noise, and cost seeds 1 and 2 about as much
+  // (README: measured), so the default stays SAC's.
+  c.lirf_sac = c.task_sac;
+  c.lirf_sac->exploration_correlation = o.correlation;
   c.probe_sac.buffer_size = c.irf_steps;
   c.probe_sac.learning_starts = 1000;
   return c;
@@ -222,7 +232,7 @@ int main(int argc, char** argv) try {
     std::fprintf(stderr, "[gt-state] training %ld steps\n", cfg.lirf_steps + cfg.vice_steps);
     lirf::Rng gt_rng(opt.seed + 99);
     World gt_world;
-    lirf::DefaultTaskSac<World> gt_agent(cfg.task_sac, gt_rng);
+    lirf::DefaultTaskSac<World> gt_agent(cfg.stage4_sac(), gt_rng);  // LIRF's pi_T's SAC
     lirf::GroundTruthReward gt_reward;
     lirf::Progress gt_progress("gt-state", cfg.lirf_steps + cfg.vice_steps);
     lirf::train(gt_world, gt_agent, gt_reward, cfg.lirf_steps + cfg.vice_steps, gt_rng,

@@ -211,6 +211,11 @@ TEST_CASE("ClassifierConfig and the stage configs reject bad values naming the f
   rejects(lirf::GaifoConfig{}, [](lirf::GaifoConfig& c) { c.train_steps = -1; }, "train_steps");
   rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) { c.negatives = 0; }, "negatives");
   rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) { c.task_sac.gamma = 2; }, "gamma");
+  rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) {
+    c.lirf_sac = c.task_sac;
+    c.lirf_sac->exploration_correlation = 1;
+  }, "exploration_correlation");
+  rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) { c.lirf.retries = -1; }, "retries");
   CHECK_NOTHROW(C{}.validate());
   CHECK(C{}.lr == 3e-4);
   CHECK(C{}.batch_size == 256);
@@ -1060,6 +1065,20 @@ TEST_CASE("pipeline stages run in order and report what they produced") {
   CHECK(lirf.lirf_stats().episodes == 30);
   CHECK(lirf.task_policy().steps() == 240);
   CHECK(contains(error_text([&] { lirf.run_vice(); }), "needs stage 'none'"));
+}
+
+TEST_CASE("stage 4's pi T learns with lirf_sac when it is set and pi T0 with task_sac") {
+  World env;
+  auto cfg = tiny_pipeline(5);
+  {
+    TinyLirf same(env, cfg);
+    CHECK(same.task_policy().config().exploration_correlation == 0);
+  }
+  cfg.lirf_sac = cfg.task_sac;
+  cfg.lirf_sac->exploration_correlation = 0.8;
+  TinyLirf lirf(env, cfg);
+  CHECK(lirf.initial_task_policy().config().exploration_correlation == 0);
+  CHECK(lirf.task_policy().config().exploration_correlation == 0.8);
 }
 
 TEST_CASE("fine tuning starts pi T from pi T0 and from scratch does not") {

@@ -12,12 +12,12 @@
 // it; the training loop resets it next.
 //
 // Verify-aware training (LirfConfig::retries, off by default). LIRF+Verify re-performs pi_T from
-// the world as the probe left it whenever D* <= 0.5: a door the probe pulled open, the hand at
-// the handle, the latch wherever the failed attempt left it. Alg. 1 trains pi_T only from
-// reset(), so those states are new to it (on the bundled door it mostly stands still there; README).
-// With retries = k, an episode whose D* <= retry_threshold is followed by one that starts from
-// the world as it is (the loop's resume_next), at most k in a row, as Verify would run it; it is
-// paid Eq. 2 like any other. No ground truth is read: the decision is the verdict itself.
+// the world as the probe left it whenever D* <= 0.5: on the door, one the probe pulled open with
+// the latch wherever the failed attempt left it. Alg. 1 trains pi_T only from reset(), so those
+// states are new to it. With retries = k, an episode whose D* <= retry_threshold is followed by
+// one that starts from the world as it is (the loop's resume_next, then lirf::resume), at most k
+// in a row, as Verify would run it; it is paid Eq. 2 like any other. No ground truth is read:
+// the decision is the verdict itself. (On the bundled door it did not help; README.)
 //
 // From scratch or fine-tuned: the reward does not care which agent it pays. The pipeline
 // (pipeline.hpp) either starts pi_T fresh or copies pi_T^0's networks, optimisers and

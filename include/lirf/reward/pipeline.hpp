@@ -71,9 +71,12 @@ struct LirfPipelineConfig {
   LirfConfig lirf;
   IrfRefreshConfig irf_refresh;      // stage 4: pi_R keeps learning on pi_T's outcomes (off: every = 0)
   LirfStart start = LirfStart::fine_tune;
-  SacConfig task_sac;
+  SacConfig task_sac;                // pi_T^0 (stage 1) and, unless lirf_sac is set, pi_T (stage 4)
+  std::optional<SacConfig> lirf_sac; // stage 4's pi_T when it should learn differently from pi_T^0
   SacConfig probe_sac;
   std::uint64_t seed = 1;
+
+  const SacConfig& stage4_sac() const { return lirf_sac ? *lirf_sac : task_sac; }
 
   void validate() const {
     const char* w = "LirfPipelineConfig";
@@ -88,6 +91,7 @@ struct LirfPipelineConfig {
     lirf.validate();
     irf_refresh.validate();
     task_sac.validate();
+    if (lirf_sac) lirf_sac->validate();
     probe_sac.validate();
   }
 };
@@ -153,7 +157,7 @@ class Lirf {
       : env_(env), cfg_((cfg.validate(), cfg)),
         task0_(pipeline_detail::make<TaskAgent>(cfg_.task_sac, pipeline_detail::mix(cfg_.seed, 1))),
         vice_(pipeline_detail::make<ViceT>(cfg_.vice, pipeline_detail::mix(cfg_.seed, 2))), probe_(std::move(probe)),
-        task_(pipeline_detail::make<TaskAgent>(cfg_.task_sac, pipeline_detail::mix(cfg_.seed, 4))) {
+        task_(pipeline_detail::make<TaskAgent>(cfg_.stage4_sac(), pipeline_detail::mix(cfg_.seed, 4))) {
     if (cfg_.irf_refresh.enabled() && !learned_probe)
       throw Error("Lirf", "irf_refresh needs a learned probe, not a fixed policy",
                   "every = " + to_text(cfg_.irf_refresh.every));
