@@ -17,6 +17,7 @@
 // -> -inf on P) stays the costly answer, so the learned test ("pull, and a locked door holds")
 // is kept. The refresh episodes are counted in IrfRefreshStats, not reported through the
 // training callbacks.
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -105,15 +106,13 @@ class RefreshedLirfReward {
     if (!last) return eq2_.reward(env, s, t, last);
     const State s_T = env.state();  // before the probe moves the world
     const Scalar r = eq2_.reward(env, s, t, last);
-    if (!eq2_.retry_due()) {
-      refresh_.after_episode(env, s_T);  // the loop resets the world next
-      return r;
-    }
-    // A re-perform starts from the world as the probe left it, which a refresh round moves.
-    const State after_probe = env.state();
+    // A re-perform starts from the world as the probe left it, which a refresh round moves;
+    // otherwise the loop resets the world next.
+    std::optional<State> after_probe;
+    if (eq2_.retry_due()) after_probe = env.state();
     const long rounds = refresh_.stats().refreshes;
     refresh_.after_episode(env, s_T);
-    if (refresh_.stats().refreshes != rounds) env.restore(after_probe);
+    if (after_probe && refresh_.stats().refreshes != rounds) env.restore(*after_probe);
     return r;
   }
 
