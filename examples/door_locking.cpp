@@ -13,7 +13,8 @@
 // A checkpoint is written after every stage; a second run resumes after the last finished one.
 //
 //   door_locking [--seed N] [--out DIR] [--fresh] [--redo STAGE] [--gt] [--scale F] [--verdict V]
-//                [--start S] [--threads N] [--retries K] [--correlation B]
+//                [--start S] [--threads N] [--retries K] [--correlation B] [--octaves K]
+//                [--no-refresh-warm-up]
 //   --redo STAGE runs STAGE (vice, negatives, irf, lirf) and those after it again, keeping
 //   the checkpoint's earlier stages (e.g. --redo lirf after changing stage 4's settings).
 //   --gt also trains the GT-state baseline (the same task budget again, about one stage 4 more).
@@ -28,6 +29,10 @@
 //   verdict, up to K task episodes in a row continue from the world as it is, as Verify would.
 //   --correlation B (default 0): stage 4's pi_T explores with AR(1) noise of lag-1 correlation B
 //   within an episode (SacConfig::exploration_correlation); 0 is SAC's own.
+//   --octaves K (default 0): stage 4's pi_T explores with pink-like noise, a sum of K AR(1)
+//   processes one octave apart (SacConfig::exploration_octaves); excludes --correlation.
+//   --no-refresh-warm-up: the refreshed copy of pi_R skips SAC's uniform-random warm-up steps
+//   and learns as the trained pi_R from its first refresh step (IrfRefreshConfig::warm_up).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -60,6 +65,8 @@ struct Options {
   int threads = 2;
   int retries = 0;
   double correlation = 0;
+  int octaves = 0;
+  bool refresh_warm_up = true;
 };
 
 Options parse(int argc, char** argv) {
@@ -99,6 +106,8 @@ Options parse(int argc, char** argv) {
     else if (a == "--threads") number(o.threads);
     else if (a == "--retries") number(o.retries);
     else if (a == "--correlation") number(o.correlation);
+    else if (a == "--octaves") number(o.octaves);
+    else if (a == "--no-refresh-warm-up") o.refresh_warm_up = false;
     else throw lirf::Error("door_locking", "unknown option", a);
   }
   lirf::require(o.scale > 0 && std::isfinite(o.scale), "door_locking", "--scale must be > 0", o.scale);
@@ -129,6 +138,7 @@ lirf::LirfPipelineConfig config(const Options& o) {
   c.irf_refresh.every = 10;   // task episodes between refreshes
   c.irf_refresh.steps = 100;  // two probe episodes each: 0.2 probe steps per task step
   c.irf_refresh.recent = 200;
+  c.irf_refresh.warm_up = o.refresh_warm_up;
   c.task_sac.buffer_size = std::max(c.vice_steps, c.lirf_steps);
   c.task_sac.threads = c.probe_sac.threads = o.threads;  // bit-identical results either way
   c.task_sac.learning_starts = 1000;
@@ -138,6 +148,7 @@ lirf::LirfPipelineConfig config(const Options& o) {
   // (README: measured), so the default stays SAC's.
   c.lirf_sac = c.task_sac;
   c.lirf_sac->exploration_correlation = o.correlation;
+  c.lirf_sac->exploration_octaves = o.octaves;
   c.probe_sac.buffer_size = c.irf_steps;
   c.probe_sac.learning_starts = 1000;
   return c;

@@ -1191,6 +1191,19 @@ TEST_CASE("a refreshed stage 4 trains a copy of pi R and keeps stage 3's") {
   CHECK(learned_numbers(lirf.stage3_probe_policy()) == stage3);
   CHECK(learned_numbers(lirf.probe_policy()) != stage3);
   CHECK(lirf.probe_policy().steps() == 10 * cfg.irf_refresh.steps);  // its own counter: a fresh replay
+  // Like any new SAC learner, the copy first takes the probe config's 50 uniform-random steps
+  // (warm_up, the default) and then updates after every stored transition; without warm_up it
+  // learns from its first step.
+  CHECK(lirf.probe_policy().stats().updates == 10 * cfg.irf_refresh.steps - cfg.probe_sac.learning_starts);
+  {
+    World env3;
+    auto cold = cfg;
+    cold.irf_refresh.warm_up = false;
+    TinyLirf no_warm_up(env3, cold);
+    no_warm_up.run();
+    CHECK(no_warm_up.probe_policy().stats().updates == 10 * cfg.irf_refresh.steps);
+    CHECK(learned_numbers(no_warm_up.probe_policy()) != learned_numbers(lirf.probe_policy()));
+  }
   // Without refresh, probe_policy() stays stage 3's.
   World env2;
   TinyLirf fixed(env2, tiny_pipeline(9));

@@ -147,6 +147,9 @@ TEST_CASE("SacConfig rejects out-of-range and non-finite values naming the field
   rejects([](auto& c) { c.exploration_correlation = 1; }, "exploration_correlation");
   rejects([](auto& c) { c.exploration_correlation = -0.1; }, "exploration_correlation");
   rejects([](auto& c) { c.exploration_correlation = std::nan(""); }, "exploration_correlation");
+  rejects([](auto& c) { c.exploration_octaves = -1; }, "exploration_octaves");
+  rejects([](auto& c) { c.exploration_octaves = 17; }, "exploration_octaves");
+  rejects([](auto& c) { c.exploration_octaves = 6; c.exploration_correlation = 0.5; }, "exclude each other");
   lirf::SacConfig ok;
   CHECK_NOTHROW(ok.validate());
   CHECK(ok.actor_lr == 3e-4);
@@ -155,6 +158,7 @@ TEST_CASE("SacConfig rejects out-of-range and non-finite values naming the field
   CHECK(ok.tau == 0.005);
   CHECK(ok.buffer_size == 1'000'000);
   CHECK(ok.exploration_correlation == 0);
+  CHECK(ok.exploration_octaves == 0);
   CHECK(ok.threads == 1);
   lirf::Rng rng(1);
   lirf::SacConfig bad;
@@ -256,42 +260,47 @@ TEST_CASE("two SAC runs with the same seed give bit-identical parameters") {
   CHECK(c.actor().params() != a.actor().params());
 }
 
-TEST_CASE("correlated exploration keeps each action's distribution and makes successive ones lean alike") {
-  // Actions from one fixed observation, in episodes of 50: with beta = 0 consecutive samples are
-  // independent; with beta = 0.9 they are strongly correlated within an episode, not across
-  // episodes, and spread as much as independent ones.
-  struct Stats { double mean = 0, var = 0, lag1 = 0, across = 0; };
-  auto collect = [](double beta) {
-    lirf::Rng rng(11);
-    lirf::SacConfig c = small_config();
-    c.learning_starts = 0;
-    c.exploration_correlation = beta;
-    SmallSac sac(c, rng);
-    const lirf::Vec<3> o(0.3f, -0.2f, 0.5f);
-    const int episodes = 400, length = 50;
-    std::vector<double> a(episodes * length);
-    for (int e = 0; e < episodes; ++e) {
-      sac.begin_episode();
-      for (int t = 0; t < length; ++t) a[e * length + t] = sac.collect_action(o, rng)[0];
-    }
-    Stats s;
-    for (double x : a) s.mean += x / a.size();
-    for (double x : a) s.var += (x - s.mean) * (x - s.mean) / a.size();
-    auto corr = [&](bool within) {
-      double sum = 0; int n = 0;
-      for (int e = 0; e < episodes; ++e)
-        for (int t = 0; t + 1 < length; ++t) {
-          const int i = e * length + t, j = within ? i + 1 : ((e + 1) % episodes) * length;  // next step, or next episode's first
-          if (!within && t != length - 2) continue;
-          sum += (a[i] - s.mean) * (a[j] - s.mean); ++n;
-        }
-      return sum / n / s.var;
-    };
-    s.lag1 = corr(true);
-    s.across = corr(false);
-    return s;
+// Actions collect_action draws for one fixed observation, 400 episodes of 50 steps, with the
+// exploration noise `setup` configures: their spread, and their correlation at a lag within an
+// episode and across an episode's end.
+struct NoiseStats { double mean = 0, var = 0, lag1 = 0, lag10 = 0, across = 0; };
+template <class Setup> NoiseStats exploration_stats(Setup setup) {
+  lirf::Rng rng(11);
+  lirf::SacConfig c = small_config();
+  c.learning_starts = 0;
+  setup(c);
+  SmallSac sac(c, rng);
+  const lirf::Vec<3> o(0.3f, -0.2f, 0.5f);
+  const int episodes = 400, length = 50;
+  std::vector<double> a(episodes * length);
+  for (int e = 0; e < episodes; ++e) {
+    sac.begin_episode();
+    for (int t = 0; t < length; ++t) a[e * length + t] = sac.collect_action(o, rng)[0];
+  }
+  NoiseStats s;
+  for (double x : a) s.mean += x / a.size();
+  for (double x : a) s.var += (x - s.mean) * (x - s.mean) / a.size();
+  auto within = [&](int lag) {
+    double sum = 0;
+    int n = 0;
+    for (int e = 0; e < episodes; ++e)
+      for (int t = 0; t + lag < length; ++t, ++n) sum += (a[e * length + t] - s.mean) * (a[e * length + t + lag] - s.mean);
+    return sum / n / s.var;
   };
-  const Stats plain = collect(0), red = collect(0.9);
+  double sum = 0;  // an episode's last action against the next episode's first
+  for (int e = 0; e < episodes; ++e)
+    sum += (a[e * length + length - 1] - s.mean) * (a[((e + 1) % episodes) * length] - s.mean);
+  s.lag1 = within(1);
+  s.lag10 = within(10);
+  s.across = sum / episodes / s.var;
+  return s;
+}
+
+TEST_CASE("correlated exploration keeps each action's distribution and makes successive ones lean alike") {
+  // With beta = 0 consecutive samples are independent; with beta = 0.9 they are strongly
+  // correlated within an episode, not across episodes, and spread as much as independent ones.
+  const NoiseStats plain = exploration_stats([](lirf::SacConfig&) {});
+  const NoiseStats red = exploration_stats([](lirf::SacConfig& c) { c.exploration_correlation = 0.9; });
   MESSAGE("beta 0: var " << plain.var << " lag-1 " << plain.lag1 << "; beta 0.9: var " << red.var << " lag-1 "
                          << red.lag1 << " across episodes " << red.across);
   CHECK(std::abs(plain.lag1) < 0.05);
@@ -299,6 +308,34 @@ TEST_CASE("correlated exploration keeps each action's distribution and makes suc
   CHECK(std::abs(red.across) < 0.15);
   CHECK(red.var == doctest::Approx(plain.var).epsilon(0.15));
   CHECK(red.mean == doctest::Approx(plain.mean).epsilon(0.1).scale(std::sqrt(plain.var)));
+}
+
+TEST_CASE("pink-like exploration keeps each action's distribution and correlates it over many time scales") {
+  // Six octaves: the noise's lag-1 correlation is the mean of beta_k = 1 - 2^-k, k = 0..5, about
+  // 0.67, and at lag 10 the mean of beta_k^10, about 0.26. An AR(1) process with the same lag-1
+  // correlation would keep 0.67^10 = 0.02 at lag 10: the slow octaves are what make it pink.
+  const NoiseStats plain = exploration_stats([](lirf::SacConfig&) {});
+  const NoiseStats pink = exploration_stats([](lirf::SacConfig& c) { c.exploration_octaves = 6; });
+  MESSAGE("pink, 6 octaves: var " << pink.var << " (white " << plain.var << ") lag-1 " << pink.lag1 << " lag-10 "
+                                  << pink.lag10 << " across episodes " << pink.across);
+  CHECK(pink.lag1 > 0.55);
+  CHECK(pink.lag1 < 0.8);
+  CHECK(pink.lag10 > 0.15);
+  CHECK(pink.lag10 < 0.4);
+  CHECK(std::abs(pink.across) < 0.15);
+  CHECK(std::abs(plain.lag10) < 0.05);
+  CHECK(pink.var == doctest::Approx(plain.var).epsilon(0.15));
+  CHECK(pink.mean == doctest::Approx(plain.mean).epsilon(0.1).scale(std::sqrt(plain.var)));
+  // One octave is beta_0 = 0: white noise, drawn exactly as act() draws it.
+  lirf::Rng init(5), r1(9), r2(9);
+  lirf::SacConfig c = small_config();
+  c.learning_starts = 0;
+  SmallSac white(c, init);
+  c.exploration_octaves = 1;
+  lirf::Rng init2(5);
+  SmallSac one(c, init2);
+  const lirf::Vec<3> o(0.1f, 0.7f, -0.4f);
+  for (int i = 0; i < 20; ++i) CHECK(one.collect_action(o, r1) == white.act(o, r2, false));
 }
 
 TEST_CASE("without correlation collect_action draws exactly what act draws") {

@@ -33,6 +33,12 @@ struct IrfRefreshConfig {
   int every = 0;     // task episodes between refreshes; 0 keeps pi_R fixed (Alg. 1 as printed)
   long steps = 100;  // probe steps per refresh (a multiple of the probe horizon: whole episodes)
   int recent = 200;  // latest task outcomes s_T kept as extra negatives
+  // The refreshed pi_R is a trained copy with an empty replay. With warm_up (the default), it
+  // first repeats SAC's uniform-random warm-up (the probe config's learning_starts) in its
+  // refresh episodes and then learns from those steps too, which costs it accuracy for a while.
+  // Off, it acts and learns as the trained pi_R from its first step: a steadier critic, yet on
+  // the bundled door pi_T learned less against it (README: measured).
+  bool warm_up = true;
 
   bool enabled() const { return every > 0; }
   void validate() const {

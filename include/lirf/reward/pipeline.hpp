@@ -360,7 +360,10 @@ class Lirf {
   }
   void start_refreshed_probe() {
     if constexpr (learned_probe) {
-      refreshed_.emplace(pipeline_detail::make<ProbeAgent>(cfg_.probe_sac, pipeline_detail::mix(cfg_.seed, 5)));
+      // A trained copy; without warm_up it skips SAC's uniform-random steps (irf_refresh.hpp).
+      SacConfig c = cfg_.probe_sac;
+      if (!cfg_.irf_refresh.warm_up) c.learning_starts = 0;
+      refreshed_.emplace(pipeline_detail::make<ProbeAgent>(c, pipeline_detail::mix(cfg_.seed, 5)));
       copy_learner(probe_, *refreshed_);
     }
   }

@@ -46,6 +46,13 @@ struct SacConfig {
   // the same way, so a move that takes several steps (turning a knob) is explored as a whole.
   // 0 (SB3's and the paper's) draws independent noise every step. Updates are unaffected.
   double exploration_correlation = 0;
+  // Pink-like exploration noise instead (collect_action only; Eberhard et al., ICLR 2023, found
+  // 1/f noise a good default between white and strongly correlated noise): > 0 makes each
+  // action's standard-normal noise the sum, over k = 0 .. K-1, of independent AR(1) processes
+  // with beta_k = 1 - 2^-k (time scales of 1, 2, 4, ... steps), scaled by 1/sqrt(K). Equal power
+  // per octave gives a spectrum close to 1/f over those time scales; each action is still
+  // distributed as pi(.|o). 0: off. Excludes exploration_correlation > 0.
+  int exploration_octaves = 0;
   // 1: every update on the calling thread. 2: the twin critics' passes (and the actor's two
   // forward passes) run side by side on a second thread; the results are bit-identical to 1.
   int threads = 1;
@@ -71,8 +78,14 @@ struct SacConfig {
             "log_std_min must be < log_std_max", log_std_min);
     require(std::isfinite(exploration_correlation) && exploration_correlation >= 0 && exploration_correlation < 1, w,
             "exploration_correlation must be in [0, 1)", exploration_correlation);
+    require(exploration_octaves >= 0 && exploration_octaves <= max_exploration_octaves, w,
+            "exploration_octaves must be in [0, 16]", exploration_octaves);
+    require(exploration_octaves == 0 || exploration_correlation == 0, w,
+            "exploration_octaves > 0 and exploration_correlation > 0 exclude each other; choose one",
+            exploration_correlation);
     require(threads == 1 || threads == 2, w, "threads must be 1 or 2", threads);
   }
+  static constexpr int max_exploration_octaves = 16;
 };
 
 struct SacStats {
@@ -108,6 +121,7 @@ class Sac {
     next_dist_.log_std_max = act_dist_.log_std_max = dist_.log_std_max;
     act_in_.resize(ObsDim, 1);
     noise_ = Matrix::Zero(ActDim, 1);
+    octaves_ = Matrix::Zero(ActDim, cfg_.exploration_octaves);
     actor_grad_ = Vector::Zero(Actor::num_params);
     for (auto& g : q_grad_) g = Vector::Zero(Critic::num_params);
     alpha_grad_ = Vector::Zero(1);
@@ -136,11 +150,24 @@ class Sac {
       for (int i = 0; i < ActDim; ++i) a[i] = static_cast<Scalar>(rng.uniform(-1.0, 1.0));
       return a;
     }
-    if (cfg_.exploration_correlation == 0) return act(o, rng, false);
-    const Scalar beta = static_cast<Scalar>(cfg_.exploration_correlation);
-    const Scalar fresh = noise_started_ ? std::sqrt(1 - beta * beta) : Scalar(1);
-    const Scalar keep = noise_started_ ? beta : Scalar(0);
-    for (int i = 0; i < ActDim; ++i) noise_(i, 0) = keep * noise_(i, 0) + fresh * static_cast<Scalar>(rng.normal());
+    if (cfg_.exploration_correlation == 0 && cfg_.exploration_octaves == 0) return act(o, rng, false);
+    // An AR(1) step with stationary unit variance; an episode's first draw is a fresh N(0, 1).
+    auto advance = [&](Scalar& eps, Scalar beta) {
+      const Scalar fresh = noise_started_ ? std::sqrt(1 - beta * beta) : Scalar(1);
+      const Scalar keep = noise_started_ ? beta : Scalar(0);
+      eps = keep * eps + fresh * static_cast<Scalar>(rng.normal());
+    };
+    if (cfg_.exploration_octaves == 0) {
+      const Scalar beta = static_cast<Scalar>(cfg_.exploration_correlation);
+      for (int i = 0; i < ActDim; ++i) advance(noise_(i, 0), beta);
+    } else {
+      const int K = cfg_.exploration_octaves;
+      for (int k = 0; k < K; ++k) {
+        const Scalar beta = Scalar(1) - std::ldexp(Scalar(1), -k);
+        for (int i = 0; i < ActDim; ++i) advance(octaves_(i, k), beta);
+      }
+      noise_ = octaves_.rowwise().sum() / std::sqrt(static_cast<Scalar>(K));
+    }
     noise_started_ = true;
     act_in_.col(0) = o;
     act_dist_.sample_with(actor_.forward(act_in_, act_cache_), noise_);
@@ -325,6 +352,7 @@ class Sac {
   long steps_ = 0;
   SacStats stats_;
   Matrix noise_;                // exploration noise of the last collected action (A x 1)
+  Matrix octaves_;              // pink-like noise: one AR(1) process per octave (A x K)
   bool noise_started_ = false;  // false at an episode's start
 
   // Scratch, reused across updates.
