@@ -142,10 +142,11 @@ lirf::LirfPipelineConfig config(const Options& o) {
   c.task_sac.buffer_size = std::max(c.vice_steps, c.lirf_steps);
   c.task_sac.threads = c.probe_sac.threads = o.threads;  // bit-identical results either way
   c.task_sac.learning_starts = 1000;
-  // Stage 4's SAC (c.lirf_sac): the same as pi_T^0's, but --correlation B gives it AR(1)
-  // exploration noise (SacConfig::exploration_correlation). B = 0.9 taught the turn to seeds 3
-  // and 4, which never learned it with SAC's own noise, and cost seeds 1 and 2 about as much
-  // (README: measured), so the default stays SAC's.
+  // Stage 4's SAC (c.lirf_sac): the same as pi_T^0's, but --correlation B or --octaves K gives
+  // it AR(1) or pink-like exploration noise (SacConfig::exploration_correlation, _octaves).
+  // B = 0.9 taught the turn to seeds 3 and 4, which never learned it with SAC's own noise, and
+  // cost seeds 1 and 2 about as much; K = 6 taught seed 2 only (README: measured), so the
+  // default stays SAC's.
   c.lirf_sac = c.task_sac;
   c.lirf_sac->exploration_correlation = o.correlation;
   c.lirf_sac->exploration_octaves = o.octaves;
