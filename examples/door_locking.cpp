@@ -14,7 +14,7 @@
 //
 //   door_locking [--seed N] [--out DIR] [--fresh] [--redo STAGE] [--gt] [--scale F] [--verdict V]
 //                [--start S] [--threads N] [--retries K] [--correlation B] [--octaves K]
-//                [--no-refresh-warm-up]
+//                [--no-refresh-warm-up] [--batch B]
 //   --redo STAGE runs STAGE (vice, negatives, irf, lirf) and those after it again, keeping
 //   the checkpoint's earlier stages (e.g. --redo lirf after changing stage 4's settings).
 //   --gt also trains the GT-state baseline (the same task budget again, about one stage 4 more).
@@ -33,6 +33,7 @@
 //   processes one octave apart (SacConfig::exploration_octaves); excludes --correlation.
 //   --no-refresh-warm-up: the refreshed copy of pi_R skips SAC's uniform-random warm-up steps
 //   and learns as the trained pi_R from its first refresh step (IrfRefreshConfig::warm_up).
+//   --batch B (default 128): stage 4's SAC minibatch; pi_T^0 and pi_R keep SAC's 256.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -67,6 +68,7 @@ struct Options {
   double correlation = 0;
   int octaves = 0;
   bool refresh_warm_up = true;
+  int batch = 128;
 };
 
 Options parse(int argc, char** argv) {
@@ -108,6 +110,7 @@ Options parse(int argc, char** argv) {
     else if (a == "--correlation") number(o.correlation);
     else if (a == "--octaves") number(o.octaves);
     else if (a == "--no-refresh-warm-up") o.refresh_warm_up = false;
+    else if (a == "--batch") number(o.batch);
     else throw lirf::Error("door_locking", "unknown option", a);
   }
   lirf::require(o.scale > 0 && std::isfinite(o.scale), "door_locking", "--scale must be > 0", o.scale);
@@ -126,7 +129,10 @@ lirf::LirfPipelineConfig config(const Options& o) {
   // doors: pi_R learns not to shut them, or LIRF would learn to leave doors open for it to shut).
   c.negative_rollouts = lirf::NegativeRollouts::mixed;
   c.irf_steps = scaled(40'000, o.scale);  // 800 probe episodes
-  c.lirf_steps = scaled(500'000, o.scale);  // seed 1 was still rising at 300k (README)
+  // Stage 4 is most of the run. Whether pi_T finds the latch turn is largely a matter of steps
+  // (README: seed 3 found it after 500k), so it gets 800k at half SAC's batch, about what 500k
+  // steps at 256 took.
+  c.lirf_steps = scaled(800'000, o.scale);
   // pi_T starts from scratch (fine-tuned on the plain door it lost pi_T^0's door closing on
   // every seed measured), and a copy of pi_R keeps learning on pi_T's outcomes so that pi_T
   // cannot settle on states the stage-3 pi_R misjudges (irf_refresh.hpp; README: measured).
@@ -142,12 +148,13 @@ lirf::LirfPipelineConfig config(const Options& o) {
   c.task_sac.buffer_size = std::max(c.vice_steps, c.lirf_steps);
   c.task_sac.threads = c.probe_sac.threads = o.threads;  // bit-identical results either way
   c.task_sac.learning_starts = 1000;
-  // Stage 4's SAC (c.lirf_sac): the same as pi_T^0's, but --correlation B or --octaves K gives
-  // it AR(1) or pink-like exploration noise (SacConfig::exploration_correlation, _octaves).
-  // B = 0.9 taught the turn to seeds 3 and 4, which never learned it with SAC's own noise, and
-  // cost seeds 1 and 2 about as much; K = 6 taught seed 2 only (README: measured), so the
-  // default stays SAC's.
+  // Stage 4's SAC (c.lirf_sac): pi_T^0's with a batch of 128 (--batch). Half the batch halves
+  // the update, which is most of stage 4, and with it seeds 3 and 4 found the turn at 100-250k
+  // steps, where at 256 they had not by 500k (README: measured). --correlation B or --octaves K
+  // give it AR(1) or pink-like exploration noise (SacConfig::exploration_correlation, _octaves);
+  // each taught some seeds and cost others, so the default stays SAC's noise.
   c.lirf_sac = c.task_sac;
+  c.lirf_sac->batch_size = o.batch;
   c.lirf_sac->exploration_correlation = o.correlation;
   c.lirf_sac->exploration_octaves = o.octaves;
   c.probe_sac.buffer_size = c.irf_steps;

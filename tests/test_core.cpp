@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <string>
+#include <thread>
 
 #include "lirf/core/error.hpp"
 #include "lirf/core/lanes.hpp"
@@ -64,4 +65,13 @@ TEST_CASE("TwoLanes runs both jobs every time and hands back the worker's except
   copy.run([&] { ++left; }, [&] { ++right; });
   CHECK(left == 2);
   CHECK(right == 2);
+  // The second job runs off the calling thread, and the copy's on a thread of its own: a copy
+  // that shared the original's worker would give the same id.
+  std::thread::id caller, original, copied;
+  lanes.run([&] { caller = std::this_thread::get_id(); }, [&] { original = std::this_thread::get_id(); });
+  copy.run([] {}, [&] { copied = std::this_thread::get_id(); });
+  CHECK(caller == std::this_thread::get_id());
+  CHECK(original != caller);
+  CHECK(copied != caller);
+  CHECK(copied != original);
 }

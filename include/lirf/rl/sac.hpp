@@ -78,8 +78,9 @@ struct SacConfig {
             "log_std_min must be < log_std_max", log_std_min);
     require(std::isfinite(exploration_correlation) && exploration_correlation >= 0 && exploration_correlation < 1, w,
             "exploration_correlation must be in [0, 1)", exploration_correlation);
-    require(exploration_octaves >= 0 && exploration_octaves <= max_exploration_octaves, w,
-            "exploration_octaves must be in [0, 16]", exploration_octaves);
+    if (exploration_octaves < 0 || exploration_octaves > max_exploration_octaves)
+      throw Error(w, "exploration_octaves must be in [0, " + to_text(max_exploration_octaves) + "]",
+                  to_text(exploration_octaves));
     require(exploration_octaves == 0 || exploration_correlation == 0, w,
             "exploration_octaves > 0 and exploration_correlation > 0 exclude each other; choose one",
             exploration_correlation);
