@@ -130,8 +130,8 @@ lirf::LirfPipelineConfig config(const Options& o) {
   c.negative_rollouts = lirf::NegativeRollouts::mixed;
   c.irf_steps = scaled(40'000, o.scale);  // 800 probe episodes
   // Stage 4 is most of the run. Whether pi_T finds the latch turn is largely a matter of steps
-  // (README: seed 3 found it after 500k), so it gets 800k at half SAC's batch, about what 500k
-  // steps at 256 took.
+  // (README: seed 3 found it after 500k at batch 256), so it gets 800k at half SAC's batch: the
+  // whole demo then takes about 18 minutes, where 500k at 256 took 16.
   c.lirf_steps = scaled(800'000, o.scale);
   // pi_T starts from scratch (fine-tuned on the plain door it lost pi_T^0's door closing on
   // every seed measured), and a copy of pi_R keeps learning on pi_T's outcomes so that pi_T
