@@ -40,6 +40,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <numbers>
 #include <string>
 
@@ -165,25 +166,19 @@ lirf::LirfPipelineConfig config(const Options& o) {
 
 // Where pi_T leaves the door (ground truth, evaluation only). The knob looks the same every 90°,
 // so a latch a quarter turn before the window (or past it) looks locked to pi_T: the counts by
-// quarter say whether it failed to close the door or did not know how far it had turned.
+// quarter say whether it failed to close the door or did not know how far it had turned. They
+// are taken at the end of the LIRF evaluation's own episodes, so `locked` is its success count.
 struct LatchOutcomes {
   int locked = 0, open = 0;
   int quarter[5] = {};  // closed, not locked: latch nearest -180°, -90°, 0° (window's edge), 90°, 180°
-};
 
-template <class P>
-LatchOutcomes latch_outcomes(World& world, P& pi_t, int episodes, lirf::Rng& rng) {
-  LatchOutcomes out;
-  const auto& door = world.base().base();
-  for (int e = 0; e < episodes; ++e) {
-    auto obs = world.reset(rng);
-    for (int t = 0; t < World::horizon; ++t) obs = world.step(pi_t.act(obs, rng, true)).observation;
-    if (door.locked()) ++out.locked;
-    else if (!door.door_closed()) ++out.open;
-    else ++out.quarter[2 + static_cast<int>(std::lround(door.latch_angle() / (std::numbers::pi / 2)))];
+  void operator()(const World& world, const lirf::EvaluationEpisode&) {
+    const auto& door = world.base().base();
+    if (door.locked()) ++locked;
+    else if (!door.door_closed()) ++open;
+    else ++quarter[2 + static_cast<int>(std::lround(door.latch_angle() / (std::numbers::pi / 2)))];
   }
-  return out;
-}
+};
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -234,7 +229,9 @@ int main(int argc, char** argv) try {
   lirf::Rng eval_rng(opt.seed + 7777);
   World eval_world;
   const auto vice = lirf::evaluate(eval_world, lirf.initial_task_policy(), episodes, eval_rng);
-  const auto plain = lirf::evaluate(eval_world, lirf.task_policy(), episodes, eval_rng);
+  LatchOutcomes latch;
+  const auto plain =
+      lirf::evaluate(eval_world, lirf.task_policy(), episodes, eval_rng, true, std::ref(latch));
   lirf::Rng verify_rng = eval_rng;  // the calibrated Verify below starts from the same draws
   lirf::VerifyConfig at_half;
   at_half.verdict = cfg.lirf.verdict;
@@ -248,8 +245,6 @@ int main(int argc, char** argv) try {
   const auto irf = lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, eval_rng, true,
                                       0.5f, cfg.lirf.verdict);
   const auto passive = lirf::evaluate_single_frame(eval_world, lirf.classifier(), examples);
-  lirf::Rng latch_rng(opt.seed + 4444);
-  const LatchOutcomes latch = latch_outcomes(eval_world, lirf.task_policy(), episodes, latch_rng);
 
   // The verdict threshold calibrated on pi_R's outcomes from P and N (no ground truth;
   // threshold.hpp): D sits near 0.5 on closed doors, so at 0.5 a quarter of locked doors read as
@@ -318,7 +313,7 @@ int main(int argc, char** argv) try {
   by_budget("LIRF+Verify", verify);
   by_budget("LIRF+Verify, calibrated,", verify_tau);
   std::snprintf(line, sizeof line,
-                "| LIRF, where pi_T leaves the door (%d more episodes) | locked %d, open %d; closed with the latch "
+                "| LIRF, where pi_T leaves the door (the same %d episodes) | locked %d, open %d; closed with the latch "
                 "a quarter short %d, at the window's edge %d, a quarter past %d, half a turn off %d |\n",
                 episodes, latch.locked, latch.open, latch.quarter[3], latch.quarter[2], latch.quarter[1],
                 latch.quarter[0] + latch.quarter[4]);

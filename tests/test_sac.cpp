@@ -362,6 +362,32 @@ TEST_CASE("the training loop starts each episode of the agent") {
   CHECK(sac.begun == 4);  // the first episode, and one after each of the three that ended
 }
 
+TEST_CASE("evaluate's end-of-episode callback sees each episode where the policy left the world") {
+  // Pendulum's return is known only through the world's own reward; the callback must see the
+  // same episodes, in order, at their last step, and change nothing evaluate reports.
+  lirf::Rng init(4);
+  SmallSac sac(small_config(), init);
+  lirf::Pendulum env;
+  lirf::Rng r1(21), r2(21);
+  std::vector<lirf::EvaluationEpisode> seen;
+  std::vector<lirf::Pendulum::Observation> final_obs;
+  const auto with = lirf::evaluate(env, sac, 4, r1, false, [&](const lirf::Pendulum& w, const lirf::EvaluationEpisode& e) {
+    seen.push_back(e);
+    final_obs.push_back(w.observe());
+  });
+  const auto without = lirf::evaluate(env, sac, 4, r2, false);
+  REQUIRE(seen.size() == 4);
+  CHECK(with.returns == without.returns);
+  CHECK(with.mean_return == without.mean_return);
+  CHECK(r1.bits() == r2.bits());  // the callback drew nothing
+  for (int e = 0; e < 4; ++e) {
+    CHECK(seen[e].index == e);
+    CHECK(seen[e].steps == lirf::Pendulum::horizon);
+    CHECK(seen[e].ret == with.returns[e]);
+  }
+  CHECK(final_obs.back() == env.observe());  // called after the last step, before any reset
+}
+
 TEST_CASE("a two-thread SAC update gives bit-identical parameters to a one-thread one") {
   // At the paper's scale, on the same stored transitions and seed.
   auto run = [](int threads) {
