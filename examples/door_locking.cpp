@@ -14,7 +14,7 @@
 //
 //   door_locking [--seed N] [--out DIR] [--fresh] [--redo STAGE] [--gt] [--scale F] [--verdict V]
 //                [--start S] [--threads N] [--retries K] [--correlation B] [--octaves K]
-//                [--no-refresh-warm-up] [--batch B]
+//                [--no-refresh-warm-up] [--batch B] [--frames F]
 //   --redo STAGE runs STAGE (vice, negatives, irf, lirf) and those after it again, keeping
 //   the checkpoint's earlier stages (e.g. --redo lirf after changing stage 4's settings).
 //   --gt also trains the GT-state baseline (the same task budget again, about one stage 4 more).
@@ -34,6 +34,8 @@
 //   --no-refresh-warm-up: the refreshed copy of pi_R skips SAC's uniform-random warm-up steps
 //   and learns as the trained pi_R from its first refresh step (IrfRefreshConfig::warm_up).
 //   --batch B (default 128): stage 4's SAC minibatch; pi_T^0 and pi_R keep SAC's 256.
+//   --frames F (2, the default, or 4): frames both policies see (History<DoorLock, F>). The
+//   networks' shapes follow, so a checkpoint resumes only with the frames it was written with.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -53,9 +55,10 @@
 
 namespace {
 
-// Both policies see 2 frames; the task policy also the time left, the probe not.
-using World = lirf::TimeFeature<lirf::History<lirf::envs::DoorLock, 2>, lirf::ProbeClock::none>;
-using Pipeline = lirf::Lirf<World>;
+// Both policies see the last `Frames` frames (--frames; 2 by default); the task policy also the
+// time left, the probe not.
+template <int Frames>
+using WorldOf = lirf::TimeFeature<lirf::History<lirf::envs::DoorLock, Frames>, lirf::ProbeClock::none>;
 
 struct Options {
   std::uint64_t seed = 1;
@@ -71,6 +74,7 @@ struct Options {
   int octaves = 0;
   bool refresh_warm_up = true;
   int batch = 128;
+  int frames = 2;
 };
 
 Options parse(int argc, char** argv) {
@@ -113,9 +117,11 @@ Options parse(int argc, char** argv) {
     else if (a == "--octaves") number(o.octaves);
     else if (a == "--no-refresh-warm-up") o.refresh_warm_up = false;
     else if (a == "--batch") number(o.batch);
+    else if (a == "--frames") number(o.frames);
     else throw lirf::Error("door_locking", "unknown option", a);
   }
   lirf::require(o.scale > 0 && std::isfinite(o.scale), "door_locking", "--scale must be > 0", o.scale);
+  lirf::require(o.frames == 2 || o.frames == 4, "door_locking", "--frames must be 2 or 4", o.frames);
   return o;
 }
 
@@ -172,6 +178,7 @@ struct LatchOutcomes {
   int locked = 0, open = 0;
   int quarter[5] = {};  // closed, not locked: latch nearest -180°, -90°, 0° (window's edge), 90°, 180°
 
+  template <class World>
   void operator()(const World& world, const lirf::EvaluationEpisode&) {
     const auto& door = world.base().base();
     if (door.locked()) ++locked;
@@ -184,10 +191,10 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-}  // namespace
-
-int main(int argc, char** argv) try {
-  const Options opt = parse(argc, argv);
+template <int Frames>
+int run(const Options& opt) {
+  using World = WorldOf<Frames>;
+  using Pipeline = lirf::Lirf<World>;
   std::filesystem::create_directories(opt.out);
   const auto ckpt = opt.out / "door_locking.ckpt";
   const auto t0 = std::chrono::steady_clock::now();
@@ -356,7 +363,15 @@ int main(int argc, char** argv) try {
       vice.success_rate, plain.success_rate, verify.success_rate, irf.accuracy, gt_success, tau.threshold,
       verify_tau.success_rate, irf_tau.accuracy, total_seconds);
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  const Options opt = parse(argc, argv);
+  return opt.frames == 4 ? run<4>(opt) : run<2>(opt);
 } catch (const lirf::Error& e) {
-  std::fprintf(stderr, "door_locking: %s\n", e.what());
+  // Its own errors already name the program.
+  std::fprintf(stderr, "%s%s\n", e.where() == "door_locking" ? "" : "door_locking: ", e.what());
   return 1;
 }

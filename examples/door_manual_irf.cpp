@@ -96,6 +96,7 @@ int main(int argc, char** argv) try {
               seconds);
   return 0;
 } catch (const lirf::Error& e) {
-  std::fprintf(stderr, "door_manual_irf: %s\n", e.what());
+  // Its own errors already name the program.
+  std::fprintf(stderr, "%s%s\n", e.where() == "door_manual_irf" ? "" : "door_manual_irf: ", e.what());
   return 1;
 }

@@ -18,6 +18,19 @@ if(LIRF_BUILD_TESTS)
     COMMAND door_locking --fresh --scale 0.01 --out ${_smoke})
   set_tests_properties(example_door_locking_smoke PROPERTIES
     LABELS example FIXTURES_SETUP door_checkpoint PASS_REGULAR_EXPRESSION "door_locking vice=[0-9.]+ lirf=")
+  # Four frames are the other instantiation (its own networks' shapes); a third is refused.
+  add_test(NAME example_door_locking_four_frames_smoke
+    COMMAND door_locking --fresh --scale 0.005 --frames 4 --out ${CMAKE_CURRENT_BINARY_DIR}/smoke_door_locking_4)
+  set_tests_properties(example_door_locking_four_frames_smoke PROPERTIES
+    LABELS example PASS_REGULAR_EXPRESSION "door_locking vice=[0-9.]+ lirf=")
+  add_test(NAME example_door_locking_rejects_three_frames
+    COMMAND door_locking --frames 3 --out ${CMAKE_CURRENT_BINARY_DIR}/smoke_door_locking_3)
+  set_tests_properties(example_door_locking_rejects_three_frames PROPERTIES
+    LABELS example WILL_FAIL TRUE)
+  add_test(NAME example_door_locking_names_the_bad_frames
+    COMMAND door_locking --frames 3 --out ${CMAKE_CURRENT_BINARY_DIR}/smoke_door_locking_3)
+  set_tests_properties(example_door_locking_names_the_bad_frames PROPERTIES
+    LABELS example PASS_REGULAR_EXPRESSION "^door_locking: --frames must be 2 or 4 \\(got 3\\)")
   add_test(NAME example_door_manual_irf_smoke
     COMMAND door_manual_irf --checkpoint ${_smoke}/door_locking.ckpt --steps 300)
   set_tests_properties(example_door_manual_irf_smoke PROPERTIES
