@@ -363,29 +363,39 @@ TEST_CASE("the training loop starts each episode of the agent") {
 }
 
 TEST_CASE("evaluate's end-of-episode callback sees each episode where the policy left the world") {
-  // Pendulum's return is known only through the world's own reward; the callback must see the
-  // same episodes, in order, at their last step, and change nothing evaluate reports.
+  // A Pendulum that ends its episodes terminal after 5 steps and counts the steps since reset:
+  // the callback must come after each episode's last step and before the next reset, count a
+  // terminal episode's steps, and change nothing evaluate reports or draws.
+  struct Short : lirf::Pendulum {
+    int since_reset = -1;
+    Observation reset(lirf::Rng& rng) { since_reset = 0; return Pendulum::reset(rng); }
+    lirf::Step<Observation> step(const Action& a) {
+      auto s = Pendulum::step(a);
+      s.terminal = ++since_reset == 5;
+      return s;
+    }
+  };
   lirf::Rng init(4);
   SmallSac sac(small_config(), init);
-  lirf::Pendulum env;
+  Short env;
   lirf::Rng r1(21), r2(21);
   std::vector<lirf::EvaluationEpisode> seen;
-  std::vector<lirf::Pendulum::Observation> final_obs;
-  const auto with = lirf::evaluate(env, sac, 4, r1, false, [&](const lirf::Pendulum& w, const lirf::EvaluationEpisode& e) {
+  std::vector<int> steps_in_world;
+  const auto with = lirf::evaluate(env, sac, 4, r1, false, [&](const Short& w, const lirf::EvaluationEpisode& e) {
     seen.push_back(e);
-    final_obs.push_back(w.observe());
+    steps_in_world.push_back(w.since_reset);
   });
   const auto without = lirf::evaluate(env, sac, 4, r2, false);
   REQUIRE(seen.size() == 4);
   CHECK(with.returns == without.returns);
   CHECK(with.mean_return == without.mean_return);
   CHECK(r1.bits() == r2.bits());  // the callback drew nothing
-  for (int e = 0; e < 4; ++e) {
-    CHECK(seen[e].index == e);
-    CHECK(seen[e].steps == lirf::Pendulum::horizon);
+  for (std::size_t e = 0; e < 4; ++e) {
+    CHECK(seen[e].index == static_cast<int>(e));
+    CHECK(seen[e].steps == 5);
+    CHECK(steps_in_world[e] == 5);  // 0 had it come after the next reset
     CHECK(seen[e].ret == with.returns[e]);
   }
-  CHECK(final_obs.back() == env.observe());  // called after the last step, before any reset
 }
 
 TEST_CASE("a two-thread SAC update gives bit-identical parameters to a one-thread one") {
