@@ -30,6 +30,28 @@ lirf_test(test_sac test_sac.cpp support/allocation_counter.cpp)
 lirf_test(test_reward test_reward.cpp support/allocation_counter.cpp)
 lirf_test(test_reward_learning test_reward_learning.cpp LABELS learning)
 
+# Compile-fail tests: each source in compile_fail/ holds one mistake a user could make; it must
+# not compile, its first error must be at the use and explained by the lirf concept named here,
+# and with the mistake fixed (LIRF_COMPILE_FAIL_FIXED) it must compile. They only parse
+# (-fsyntax-only), a few seconds each, so they run in every configuration, sanitizers included.
+# The wording they read is GCC's.
+set(_lirf_compile_fail_cases)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(_lirf_compile_fail_cases "world_missing_member:Environment" "policy_wrong_action:Policy|PolicyFor"
+                               "classifier_wrong_size:Classifier")
+endif()
+foreach(_case IN LISTS _lirf_compile_fail_cases)
+  string(REPLACE ":" ";" _case "${_case}")
+  list(GET _case 0 _src)
+  list(GET _case 1 _concept)
+  add_test(NAME compile_fail_${_src}
+    COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/${_src}.cpp
+            -DCONCEPT=${_concept} -DLIRF_INCLUDE=${PROJECT_SOURCE_DIR}/include
+            "-DINCLUDES=$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,|>"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/run.cmake)
+  set_tests_properties(compile_fail_${_src} PROPERTIES LABELS compile_fail)
+endforeach()
+
 # The bundled Bullet worlds have their own folder.
 if(TARGET lirf::envs AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/envs/CMakeLists.txt)
   add_subdirectory(envs)

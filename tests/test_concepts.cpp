@@ -4,6 +4,8 @@
 #include "lirf/core/history.hpp"
 #include "lirf/core/time_feature.hpp"
 #include "lirf/envs/pendulum.hpp"
+#include "lirf/nn/mlp.hpp"
+#include "lirf/reward/classifier.hpp"
 
 namespace {
 
@@ -62,8 +64,30 @@ struct ConstantPolicy {
   lirf::Vec<1> act(const lirf::Vec<3>&, lirf::Rng&, bool) { return lirf::Vec<1>::Zero(); }
 };
 struct Threshold {
+  using Observation = lirf::Vec<2>;
   float logit(const lirf::Vec<2>& o) const { return o[0]; }
   float probability(const lirf::Vec<2>& o) const { return 1.f / (1.f + std::exp(-o[0])); }
+};
+// Eigen converts between sizes and scalar types implicitly, so each of these would be callable
+// on a Vec<2> if the concepts did not compare the named Observation / Action types.
+struct WideThreshold {
+  using Observation = lirf::Vec<3>;
+  float logit(const Observation& o) const { return o[0]; }
+  float probability(const Observation& o) const { return 1.f / (1.f + std::exp(-o[0])); }
+};
+struct DoubleThreshold {
+  using Observation = Eigen::Vector2d;
+  double logit(const Observation& o) const { return o[0]; }
+  double probability(const Observation& o) const { return 1 / (1 + std::exp(-o[0])); }
+};
+struct UnnamedThreshold {
+  float logit(const lirf::Vec<2>& o) const { return o[0]; }
+  float probability(const lirf::Vec<2>& o) const { return 1.f / (1.f + std::exp(-o[0])); }
+};
+struct WideActionPolicy {
+  using Observation = lirf::Vec<3>;
+  using Action = lirf::Vec<2>;
+  Action act(const Observation&, lirf::Rng&, bool) { return Action::Zero(); }
 };
 
 }  // namespace
@@ -79,6 +103,13 @@ static_assert(lirf::PolicyFor<ConstantPolicy, lirf::Pendulum>);
 static_assert(!lirf::PolicyFor<ConstantPolicy, Coin>);
 static_assert(lirf::Classifier<Threshold, lirf::Vec<2>>);
 static_assert(!lirf::Classifier<ConstantPolicy, lirf::Vec<2>>);
+static_assert(!lirf::Classifier<WideThreshold, lirf::Vec<2>>);
+static_assert(!lirf::Classifier<DoubleThreshold, lirf::Vec<2>>);
+static_assert(!lirf::Classifier<UnnamedThreshold, lirf::Vec<2>>);
+static_assert(!lirf::PolicyFor<WideActionPolicy, lirf::Pendulum>);
+// The bundled classifier names what it judges.
+static_assert(lirf::Classifier<lirf::SuccessClassifier<lirf::Mlp<3, 8, 1>>, lirf::Vec<3>>);
+static_assert(!lirf::Classifier<lirf::SuccessClassifier<lirf::Mlp<3, 8, 1>>, lirf::Vec<4>>);
 // The history wrapper keeps every contract its world satisfies.
 static_assert(lirf::Environment<lirf::History<lirf::Pendulum, 4>>);
 static_assert(!lirf::ActionableEnvironment<lirf::History<lirf::Pendulum, 4>>);

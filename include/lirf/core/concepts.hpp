@@ -76,9 +76,12 @@ concept Policy = requires(P& p, const O& o, Rng& rng) {
 template <class P, class E>
 concept PolicyFor = Environment<E> && Policy<P, typename E::Observation, typename E::Action>;
 
-// A success classifier D(o) = sigmoid(logit(o)) on single observations.
+// A success classifier D(o) = sigmoid(logit(o)) on single observations. Like a policy, it names
+// the Observation it judges, for the same reason: a classifier of another frame size would
+// otherwise look callable and fail only deep inside the code that uses it.
 template <class C, class O>
 concept Classifier = requires(const C& c, const O& o) {
+  requires std::same_as<typename C::Observation, O>;
   { c.logit(o) } -> std::convertible_to<Scalar>;
   { c.probability(o) } -> std::convertible_to<Scalar>;
 };
