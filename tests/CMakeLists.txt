@@ -23,6 +23,7 @@ endfunction()
 
 lirf_test(test_core test_core.cpp)
 lirf_test(test_concepts test_concepts.cpp)
+lirf_test(test_testing test_testing.cpp)
 lirf_test(test_pendulum test_pendulum.cpp)
 lirf_test(test_io test_io.cpp)
 lirf_test(test_nn test_nn.cpp)

@@ -147,6 +147,13 @@ class SuccessGuard {
   Observation reset(Rng& rng) { return w_.reset(rng); }
   Step<Observation> step(const Action& a) { return w_.step(a); }
   Observation observe() const { return w_.observe(); }
+  // Only where the world has its own: lirf::resume falls back to observe() otherwise, and would
+  // do so for the guard too if it always offered resume().
+  Observation resume(Rng& rng)
+    requires requires(W& w, Rng& r) { w.resume(r); }
+  {
+    return w_.resume(rng);
+  }
   State state() const { return w_.state(); }
   Observation restore(const State& s) { return w_.restore(s); }
   State sample_success(Rng& rng) { return w_.sample_success(rng); }
