@@ -40,6 +40,7 @@ using PullProbe = lirf::testing::ConstantPolicy<Vec<1>, Vec<1>>;  // MiniDoor's 
 
 // D from the slider alone: about 0.73 when shut, low when open. Scripted, so rewards are exact.
 struct SliderD {
+  using Observation = Vec<3>;
   Scalar logit(const Vec<3>& o) const { return 10 * (Scalar(0.1) - o[0]); }
   Scalar probability(const Vec<3>& o) const { return lirf::sigmoid(logit(o)); }
 };
@@ -854,6 +855,7 @@ TEST_CASE("best threshold rejects empty sets and scores outside zero to one") {
 TEST_CASE("a calibrated threshold keeps the successes a shy D puts under one half") {
   // D(shut) = 0.45: the gentle pull leaves a locked door shut, so 0.5 calls every success a failure.
   struct ShyD {
+    using Observation = Vec<3>;
     Scalar logit(const Vec<3>& o) const { return 10 * (Scalar(0.1) - o[0]) - Scalar(1.2); }
     Scalar probability(const Vec<3>& o) const { return lirf::sigmoid(logit(o)); }
   } d;
