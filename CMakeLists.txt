@@ -44,12 +44,14 @@ endif()
 # ---- install + package ----------------------------------------------------------------------
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-set(_lirf_targets lirf)
-if(LIRF_WITH_BULLET)
-  list(APPEND _lirf_targets lirf_envs)
-endif()
-install(TARGETS ${_lirf_targets} EXPORT lirfTargets)
+# Two export sets: lirfConfig.cmake loads lirf::envs (and looks for Bullet) only when a consumer
+# asks for the envs component, so lirf::lirf alone never depends on Bullet being findable.
+install(TARGETS lirf EXPORT lirfTargets)
 install(EXPORT lirfTargets NAMESPACE lirf:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lirf)
+if(LIRF_WITH_BULLET)
+  install(TARGETS lirf_envs EXPORT lirfEnvsTargets)
+  install(EXPORT lirfEnvsTargets NAMESPACE lirf:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lirf)
+endif()
 configure_package_config_file(cmake/lirfConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/lirfConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lirf)
