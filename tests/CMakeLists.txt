@@ -23,12 +23,35 @@ endfunction()
 
 lirf_test(test_core test_core.cpp)
 lirf_test(test_concepts test_concepts.cpp)
+lirf_test(test_testing test_testing.cpp)
 lirf_test(test_pendulum test_pendulum.cpp)
 lirf_test(test_io test_io.cpp)
 lirf_test(test_nn test_nn.cpp)
 lirf_test(test_sac test_sac.cpp support/allocation_counter.cpp)
 lirf_test(test_reward test_reward.cpp support/allocation_counter.cpp)
 lirf_test(test_reward_learning test_reward_learning.cpp LABELS learning)
+
+# Compile-fail tests: each source in compile_fail/ holds one mistake a user could make; it must
+# not compile, its first error must be at the use and explained by the lirf concept named here,
+# and with the mistake fixed (LIRF_COMPILE_FAIL_FIXED) it must compile. They only parse
+# (-fsyntax-only), a few seconds each, so they run in every configuration, sanitizers included.
+# The wording they read is GCC's.
+set(_lirf_compile_fail_cases)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(_lirf_compile_fail_cases "world_missing_member:Environment" "policy_wrong_action:Policy|PolicyFor"
+                               "classifier_wrong_size:Classifier")
+endif()
+foreach(_case IN LISTS _lirf_compile_fail_cases)
+  string(REPLACE ":" ";" _case "${_case}")
+  list(GET _case 0 _src)
+  list(GET _case 1 _concept)
+  add_test(NAME compile_fail_${_src}
+    COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/${_src}.cpp
+            -DCONCEPT=${_concept} -DLIRF_INCLUDE=${PROJECT_SOURCE_DIR}/include
+            "-DINCLUDES=$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,|>"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/run.cmake)
+  set_tests_properties(compile_fail_${_src} PROPERTIES LABELS compile_fail)
+endforeach()
 
 # The bundled Bullet worlds have their own folder.
 if(TARGET lirf::envs AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/envs/CMakeLists.txt)
@@ -44,4 +67,9 @@ if(TARGET lirf::envs)
               -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package_${mode} -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run.cmake)
     set_tests_properties(package_${mode} PROPERTIES LABELS package)
   endforeach()
+  # envs is optional: a core-only consumer finds an installed lirf where Bullet cannot be found.
+  add_test(NAME package_without_bullet
+    COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DBIN=${PROJECT_BINARY_DIR}
+            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package_without_bullet -P ${CMAKE_CURRENT_SOURCE_DIR}/package/without_bullet.cmake)
+  set_tests_properties(package_without_bullet PROPERTIES LABELS package)
 endif()
