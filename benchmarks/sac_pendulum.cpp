@@ -12,7 +12,7 @@
 #include <cstring>
 
 #include "lirf/envs/pendulum.hpp"
-#include "lirf/lirf.hpp"
+#include "lirf/core.hpp"
 
 int main(int argc, char** argv) {
   long seed = 1, steps = 10000;

@@ -25,7 +25,7 @@
 //   pi_T^0 (LirfStart).
 //   --threads 2 (default) or 1: threads per SAC update (SacConfig::threads); the numbers are
 //   the same either way, 1 suits two runs side by side on two cores.
-//   --retries K (default 0): Verify-aware training (LirfConfig::retries): after a failed
+//   --retries K (default 0): Verify-aware training (TaskRewardConfig::retries): after a failed
 //   verdict, up to K task episodes in a row continue from the world as it is, as Verify would.
 //   --correlation B (default 0): stage 4's pi_T explores with AR(1) noise of lag-1 correlation B
 //   within an episode (SacConfig::exploration_correlation); 0 is SAC's own.
@@ -51,7 +51,6 @@
 #include "lirf/io/parse.hpp"
 #include "lirf/io/progress.hpp"
 #include "lirf/lirf.hpp"
-#include "lirf/reward/all.hpp"
 
 namespace {
 
@@ -147,8 +146,8 @@ lirf::LirfPipelineConfig config(const Options& o) {
   c.start = o.start;
   // D* is the least D over the probe's frames unless --verdict final (the paper's D(o*)): a
   // learned pi_R sometimes pulls an unlocked door open and pushes it shut again.
-  c.lirf.verdict = o.verdict;
-  c.lirf.retries = o.retries;
+  c.task_reward.verdict = o.verdict;
+  c.task_reward.retries = o.retries;
   c.irf_refresh.every = 10;   // task episodes between refreshes
   c.irf_refresh.steps = 100;  // two probe episodes each: 0.2 probe steps per task step
   c.irf_refresh.recent = 200;
@@ -194,7 +193,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 template <int Frames>
 int run(const Options& opt) {
   using World = WorldOf<Frames>;
-  using Pipeline = lirf::Lirf<World>;
+  using Pipeline = lirf::LirfPipeline<World>;
   std::filesystem::create_directories(opt.out);
   const auto ckpt = opt.out / "door_locking.ckpt";
   const auto t0 = std::chrono::steady_clock::now();
@@ -241,7 +240,7 @@ int run(const Options& opt) {
       lirf::evaluate(eval_world, lirf.task_policy(), episodes, eval_rng, true, std::ref(latch));
   lirf::Rng verify_rng = eval_rng;  // the calibrated Verify below starts from the same draws
   lirf::VerifyConfig at_half;
-  at_half.verdict = cfg.lirf.verdict;
+  at_half.verdict = cfg.task_reward.verdict;
   const auto verify = lirf::evaluate_verify(eval_world, lirf.task_policy(), lirf.probe_policy(), lirf.classifier(),
                                             episodes, eval_rng, at_half);
   // IRF accuracy on fresh examples: new locked doors and new pi_T^0 outcomes, balanced.
@@ -250,7 +249,7 @@ int run(const Options& opt) {
       lirf::collect_negatives(eval_world, lirf.initial_task_policy(), episodes, eval_rng, cfg.negative_rollouts);
   examples.insert(examples.end(), fresh_negatives.begin(), fresh_negatives.end());
   const auto irf = lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, eval_rng, true,
-                                      0.5f, cfg.lirf.verdict);
+                                      0.5f, cfg.task_reward.verdict);
   const auto passive = lirf::evaluate_single_frame(eval_world, lirf.classifier(), examples);
 
   // The verdict threshold calibrated on pi_R's outcomes from P and N (no ground truth;
@@ -264,7 +263,7 @@ int run(const Options& opt) {
                                                 lirf.classifier(), episodes, verify_rng, calibrated);
   lirf::Rng irf_tau_rng(opt.seed + 5555);
   const auto irf_tau = lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, irf_tau_rng,
-                                          true, tau.threshold, cfg.lirf.verdict);
+                                          true, tau.threshold, cfg.task_reward.verdict);
 
   std::fprintf(stderr,
                "[eval] VICE %.3f  LIRF %.3f  LIRF+Verify %.3f (at %.3f: %.3f)  IRF accuracy %.3f (at %.3f: %.3f; "
@@ -293,7 +292,7 @@ int run(const Options& opt) {
   if (refreshed) {
     lirf::Rng irf3_rng(opt.seed + 8888);
     irf3 = lirf::evaluate_irf(eval_world, lirf.stage3_probe_policy(), lirf.classifier(), examples, irf3_rng, true,
-                              0.5f, cfg.lirf.verdict);
+                              0.5f, cfg.task_reward.verdict);
   }
 
   const double total_seconds = seconds_since(t0);

@@ -18,7 +18,6 @@
 #include "lirf/io/parse.hpp"
 #include "lirf/io/progress.hpp"
 #include "lirf/lirf.hpp"
-#include "lirf/reward/all.hpp"
 
 namespace {
 
@@ -63,7 +62,7 @@ int main(int argc, char** argv) try {
   cfg.task_sac.learning_starts = 1000;
   cfg.task_sac.threads = 2;  // bit-identical to one thread, faster on two cores
   World stage1_world;
-  lirf::Lirf<World> stages(stage1_world, cfg);
+  lirf::LirfPipeline<World> stages(stage1_world, cfg);
   stages.load(ckpt, lirf::Stage::vice);
   std::fprintf(stderr, "D from %s (seed %llu)\n", ckpt.c_str(), static_cast<unsigned long long>(seed));
 
@@ -74,7 +73,7 @@ int main(int argc, char** argv) try {
   ManualProbe probe;
   lirf::Progress progress("manual-irf lirf", steps);
   double recent = 0;
-  const auto stats = lirf::train_lirf(world, pi_t, stages.classifier(), probe, cfg.lirf, steps, rng,
+  const auto stats = lirf::train_lirf(world, pi_t, stages.classifier(), probe, cfg.task_reward, steps, rng,
                                       [&](const lirf::EpisodeInfo& e) {
                                         recent = e.episode == 1 ? e.ret : 0.9 * recent + 0.1 * e.ret;
                                         progress.update(e.step, {{"return", recent}});

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "lirf/envs/pendulum.hpp"
-#include "lirf/lirf.hpp"
+#include "lirf/core.hpp"
 
 int main(int argc, char** argv) {
   long seed = 1, steps = 15000;

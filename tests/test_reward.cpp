@@ -15,7 +15,7 @@
 
 #include "lirf/core/history.hpp"
 #include "lirf/envs/pendulum.hpp"
-#include "lirf/reward/all.hpp"
+#include "lirf/lirf.hpp"
 #include "lirf/testing.hpp"
 #include "support/error_text.hpp"
 #include "support/allocation_counter.hpp"
@@ -35,7 +35,7 @@ using TinyTask = lirf::Sac<12, 2, lirf::Mlp<12, 16, 16, 4>, lirf::Mlp<14, 16, 16
 using TinyProbe = lirf::Sac<4, 1, lirf::Mlp<4, 16, 16, 2>, lirf::Mlp<5, 16, 16, 1>>;
 using TinyNet = lirf::Mlp<3, 16, 16, 1>;
 using TinyVice = lirf::Vice<TinyNet>;
-using TinyLirf = lirf::Lirf<World, TinyTask, TinyVice, TinyProbe>;
+using TinyLirf = lirf::LirfPipeline<World, TinyTask, TinyVice, TinyProbe>;
 using PullProbe = lirf::testing::ConstantPolicy<Vec<1>, Vec<1>>;  // MiniDoor's probe, unwrapped
 
 // D from the slider alone: about 0.73 when shut, low when open. Scripted, so rewards are exact.
@@ -110,7 +110,7 @@ struct lirf::StateCodec<Pair> {
 // ---- compile-time contracts ------------------------------------------------------------------
 
 template <class... T>
-concept Composes = requires { typename lirf::Lirf<T...>; };
+concept Composes = requires { typename lirf::LirfPipeline<T...>; };
 
 static_assert(lirf::InteractiveEnvironment<MiniDoor>);
 static_assert(lirf::InteractiveEnvironment<World>);
@@ -200,7 +200,7 @@ TEST_CASE("ClassifierConfig and the stage configs reject bad values naming the f
   rejects(C{}, [](C& c) { c.mixup_alpha = 0; }, "mixup_alpha");
   rejects(C{}, [](C& c) { c.negative_capacity = 0; }, "negative_capacity");
   rejects(lirf::ViceConfig{}, [](lirf::ViceConfig& c) { c.train_every = 0; }, "train_every");
-  rejects(lirf::LirfConfig{}, [](lirf::LirfConfig& c) { c.lambda = INFINITY; }, "lambda");
+  rejects(lirf::TaskRewardConfig{}, [](lirf::TaskRewardConfig& c) { c.lambda = INFINITY; }, "lambda");
   using R = lirf::IrfRefreshConfig;
   rejects(R{}, [](R& c) { c.every = -1; }, "every");
   rejects(R{}, [](R& c) { c.steps = 0; }, "steps");
@@ -215,12 +215,12 @@ TEST_CASE("ClassifierConfig and the stage configs reject bad values naming the f
     c.lirf_sac = c.task_sac;
     c.lirf_sac->exploration_correlation = 1;
   }, "exploration_correlation");
-  rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) { c.lirf.retries = -1; }, "retries");
+  rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) { c.task_reward.retries = -1; }, "retries");
   CHECK_NOTHROW(C{}.validate());
   CHECK(C{}.lr == 3e-4);
   CHECK(C{}.batch_size == 256);
   CHECK(C{}.mixup);
-  CHECK(lirf::LirfConfig{}.lambda == 1000);
+  CHECK(lirf::TaskRewardConfig{}.lambda == 1000);
   CHECK(lirf::VerifyConfig{}.max_iterations == 10);
   lirf::Rng rng(1);
   C bad;
@@ -513,8 +513,8 @@ TEST_CASE("LIRF pays D for t below T and D plus lambda D of o star at T") {
   MiniDoor env;
   SliderD d;
   auto probe = pull(0.7f);
-  lirf::LirfConfig cfg;
-  lirf::LirfReward<SliderD, PullProbe> reward(d, probe, cfg, rng.split());
+  lirf::TaskRewardConfig cfg;
+  lirf::TaskReward<SliderD, PullProbe> reward(d, probe, cfg, rng.split());
   const Scalar shut = lirf::sigmoid(1.0f);
   for (double theta : {0.0, 90 * deg}) {
     env.restore(MiniDoor::State(0, theta));
@@ -528,9 +528,9 @@ TEST_CASE("LIRF pays D for t below T and D plus lambda D of o star at T") {
     CHECK(reward.stats().last_d_star == doctest::Approx(d_star));
   }
   CHECK(reward.stats().episodes == 2);
-  lirf::LirfConfig none;
+  lirf::TaskRewardConfig none;
   none.lambda = 0;
-  lirf::LirfReward<SliderD, PullProbe> dense(d, probe, none, rng.split());
+  lirf::TaskReward<SliderD, PullProbe> dense(d, probe, none, rng.split());
   env.restore(MiniDoor::State(0, 0));
   CHECK(dense.reward(env, {env.observe(), 0, false}, 8, true) == shut);
 }
@@ -575,7 +575,7 @@ TEST_CASE("Verify-aware training re-performs from the world the probe left after
     // re-perform turns it to 20-40 and locks (D* = D(shut) > 0.5), then a fresh reset.
     CountingDoor env;
     ScriptedLearner pi_t;
-    lirf::LirfConfig cfg;
+    lirf::TaskRewardConfig cfg;
     cfg.retries = 9;
     const auto stats = lirf::train_lirf(env, pi_t, d, probe, cfg, 8 * MiniDoor::horizon, rng);
     CHECK(stats.episodes == 8);
@@ -592,7 +592,7 @@ TEST_CASE("Verify-aware training re-performs from the world the probe left after
     CountingDoor env;
     ScriptedLearner idle;
     idle.turn = 0;  // never locks
-    lirf::LirfConfig cfg;
+    lirf::TaskRewardConfig cfg;
     cfg.retries = 2;
     const auto stats = lirf::train_lirf(env, idle, d, probe, cfg, 9 * MiniDoor::horizon, rng);
     CHECK(stats.retried == 6);  // reset, again, again; three times
@@ -607,7 +607,7 @@ TEST_CASE("Verify-aware training re-performs from the world the probe left after
     CHECK(env.resets == 5 + 1);
   }
   SUBCASE("bad settings name the field") {
-    lirf::LirfConfig bad;
+    lirf::TaskRewardConfig bad;
     bad.retries = -1;
     CHECK(contains(error_text([&] { bad.validate(); }), "retries"));
     bad.retries = 1;
@@ -630,13 +630,13 @@ TEST_CASE("a re-perform after a refresh round starts from the world the probe le
   lirf::IrfRefreshConfig every_episode;
   every_episode.every = 1;
   every_episode.steps = 2 * MiniDoor::Probe::horizon;
-  lirf::LirfConfig cfg;
+  lirf::TaskRewardConfig cfg;
   cfg.retries = 1;
   cfg.retry_threshold = Scalar(0.999);  // whatever this untrained probe does, re-perform
-  lirf::RefreshedLirfReward<World, TinyProbe, SliderD> refreshed(
+  lirf::RefreshedTaskReward<World, TinyProbe, SliderD> refreshed(
       d, pi_r, cfg, lirf::IrfRefresh<World, TinyProbe, SliderD>(pi_r, d, p, n, every_episode, rng.split()),
       lirf::Rng(11));
-  lirf::LirfReward<SliderD, TinyProbe> plain(d, same, cfg, lirf::Rng(11));
+  lirf::TaskReward<SliderD, TinyProbe> plain(d, same, cfg, lirf::Rng(11));
   const MiniDoor::State s_T(0, 60 * deg);
   env.restore(s_T);
   const lirf::Step<World::Observation> step{env.observe(), 0, true};
@@ -656,7 +656,7 @@ TEST_CASE("IRF and LIRF rewards do not allocate once sized") {
   World env;
   TinyProbe pi_r(tiny_sac(), rng);
   SliderD d;
-  lirf::LirfReward<SliderD, TinyProbe> lirf_reward(d, pi_r, {}, rng.split());
+  lirf::TaskReward<SliderD, TinyProbe> lirf_reward(d, pi_r, {}, rng.split());
   lirf::IrfPomdp<World> irf(env, {MiniDoor::State(0, 0)}, {MiniDoor::State(0, 90 * deg)});
   lirf::IrfReward<SliderD> irf_reward(d);
   auto run = [&] {
@@ -757,9 +757,9 @@ TEST_CASE("the least verdict sees a door the probe opened and shut again") {
     CHECK(least == (theta == 0.0 ? shut : opened));  // a locked slider never moved
   }
   // The same choice reaches Eq. 2, Verify, the IRF figures and the threshold calibration.
-  lirf::LirfConfig cfg;
+  lirf::TaskRewardConfig cfg;
   cfg.verdict = lirf::IrfVerdict::least;
-  lirf::LirfReward<SliderD, PullThenShut> reward(d, probe, cfg, rng.split());
+  lirf::TaskReward<SliderD, PullThenShut> reward(d, probe, cfg, rng.split());
   env.restore(MiniDoor::State(0, 90 * deg));
   CHECK(reward.reward(env, {env.observe(), 0, false}, MiniDoor::horizon, true) ==
         doctest::Approx(shut + 1000 * opened));
@@ -780,9 +780,9 @@ TEST_CASE("the least verdict sees a door the probe opened and shut again") {
   // A verdict that is not one of the two is refused wherever it is configured.
   const auto bad = static_cast<lirf::IrfVerdict>(5);
   CHECK_THROWS_WITH_AS(lirf::probe_verdict(env, probe, d, rng, true, bad), doctest::Contains("verdict"), lirf::Error);
-  lirf::LirfConfig bad_lirf;
+  lirf::TaskRewardConfig bad_lirf;
   bad_lirf.verdict = bad;
-  CHECK_THROWS_WITH_AS(bad_lirf.validate(), doctest::Contains("LirfConfig"), lirf::Error);
+  CHECK_THROWS_WITH_AS(bad_lirf.validate(), doctest::Contains("TaskRewardConfig"), lirf::Error);
   lirf::VerifyConfig bad_verify;
   bad_verify.verdict = bad;
   CHECK_THROWS_WITH_AS(bad_verify.validate(), doctest::Contains("VerifyConfig"), lirf::Error);
@@ -1062,7 +1062,7 @@ TEST_CASE("pipeline stages run in order and report what they produced") {
   CHECK(lirf.probe_policy().steps() == 120);
   lirf.run_lirf();
   CHECK(lirf.stages_done() == lirf::Stage::lirf);
-  CHECK(lirf.lirf_stats().episodes == 30);
+  CHECK(lirf.task_reward_stats().episodes == 30);
   CHECK(lirf.task_policy().steps() == 240);
   CHECK(contains(error_text([&] { lirf.run_vice(); }), "needs stage 'none'"));
 }
@@ -1098,7 +1098,7 @@ TEST_CASE("fine tuning starts pi T from pi T0 and from scratch does not") {
 TEST_CASE("learning code never calls success during VICE negatives IRF and LIRF") {
   GuardedWorld env;
   auto cfg = tiny_pipeline(11);
-  lirf::Lirf<GuardedWorld, TinyTask, TinyVice, TinyProbe> lirf(env, cfg);
+  lirf::LirfPipeline<GuardedWorld, TinyTask, TinyVice, TinyProbe> lirf(env, cfg);
   {
     lirf::testing::ArmedScope armed(env.base());
     CHECK_NOTHROW(lirf.run());
@@ -1111,7 +1111,7 @@ TEST_CASE("learning code never calls success during VICE negatives IRF and LIRF"
   auto refreshed_cfg = cfg;
   refreshed_cfg.irf_refresh.every = 2;
   refreshed_cfg.irf_refresh.steps = 3;
-  lirf::Lirf<GuardedWorld, TinyTask, TinyVice, TinyProbe> refreshed(env, refreshed_cfg);
+  lirf::LirfPipeline<GuardedWorld, TinyTask, TinyVice, TinyProbe> refreshed(env, refreshed_cfg);
   {
     lirf::testing::ArmedScope armed(env.base());
     CHECK_NOTHROW(refreshed.run());
@@ -1120,7 +1120,7 @@ TEST_CASE("learning code never calls success during VICE negatives IRF and LIRF"
   CHECK(refreshed.refresh_stats().refreshes == 15);
   // A Manual IRF pipeline never reads it either.
   using Manual = lirf::testing::ConstantPolicy<Vec<4>, Vec<1>>;
-  lirf::Lirf<GuardedWorld, TinyTask, TinyVice, Manual> manual(env, cfg, Manual{Vec<1>(0.7f)});
+  lirf::LirfPipeline<GuardedWorld, TinyTask, TinyVice, Manual> manual(env, cfg, Manual{Vec<1>(0.7f)});
   {
     lirf::testing::ArmedScope armed(env.base());
     CHECK_NOTHROW(manual.run());
@@ -1184,7 +1184,7 @@ TEST_CASE("a refreshed stage 4 trains a copy of pi R and keeps stage 3's") {
   lirf.run_irf();
   const auto stage3 = learned_numbers(lirf.probe_policy());
   lirf.run_lirf();
-  CHECK(lirf.lirf_stats().episodes == 30);
+  CHECK(lirf.task_reward_stats().episodes == 30);
   CHECK(lirf.refresh_stats().outcomes == 30);
   CHECK(lirf.refresh_stats().refreshes == 10);
   CHECK(lirf.refresh_stats().probe_episodes == 20);
@@ -1212,7 +1212,7 @@ TEST_CASE("a refreshed stage 4 trains a copy of pi R and keeps stage 3's") {
   CHECK(fixed.refresh_stats().refreshes == 0);
   // A fixed (scripted) probe cannot be refreshed.
   using Manual = lirf::testing::ConstantPolicy<Vec<4>, Vec<1>>;
-  CHECK(contains(error_text([&] { lirf::Lirf<World, TinyTask, TinyVice, Manual>(env, cfg, Manual{Vec<1>(0.7f)}); }),
+  CHECK(contains(error_text([&] { lirf::LirfPipeline<World, TinyTask, TinyVice, Manual>(env, cfg, Manual{Vec<1>(0.7f)}); }),
                  "irf_refresh needs a learned probe"));
 }
 
@@ -1290,7 +1290,7 @@ TEST_CASE("a pipeline resumed from any stage checkpoint matches an uninterrupted
     TinyLirf redo(env7, tiny_pipeline(5));
     redo.load(dir.path / "after.ckpt", lirf::Stage::irf);
     CHECK(redo.stages_done() == lirf::Stage::irf);
-    CHECK(redo.lirf_stats().episodes == 0);
+    CHECK(redo.task_reward_stats().episodes == 0);
     redo.run();
     CHECK(learned_numbers(redo.task_policy()) == learned_numbers(full.task_policy()));
     World env8;
@@ -1306,7 +1306,7 @@ TEST_CASE("a pipeline resumed from any stage checkpoint matches an uninterrupted
   CHECK(done.stages_done() == lirf::Stage::lirf);
   CHECK(learned_numbers(done.task_policy()) == learned_numbers(full.task_policy()));
   CHECK(learned_numbers(done.initial_task_policy()) == learned_numbers(full.initial_task_policy()));
-  CHECK(done.lirf_stats().mean_d_star == full.lirf_stats().mean_d_star);
+  CHECK(done.task_reward_stats().mean_d_star == full.task_reward_stats().mean_d_star);
   done.run();
   CHECK(learned_numbers(done.task_policy()) == learned_numbers(full.task_policy()));
 }

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "lirf/core/history.hpp"
-#include "lirf/reward/all.hpp"
+#include "lirf/lirf.hpp"
 #include "lirf/testing.hpp"
 
 using lirf::Vec;
@@ -23,7 +23,7 @@ using World = lirf::History<MiniDoor, 4>;
 using TaskSac = lirf::Sac<12, 2, lirf::Mlp<12, 64, 64, 4>, lirf::Mlp<14, 64, 64, 1>>;
 using ProbeSac = lirf::Sac<4, 1, lirf::Mlp<4, 64, 64, 2>, lirf::Mlp<5, 64, 64, 1>>;
 using Net = lirf::Mlp<3, 64, 64, 1>;
-using ToyLirf = lirf::Lirf<World, TaskSac, lirf::Vice<Net>, ProbeSac>;
+using ToyLirf = lirf::LirfPipeline<World, TaskSac, lirf::Vice<Net>, ProbeSac>;
 
 lirf::SacConfig toy_sac() {
   lirf::SacConfig s;
@@ -114,7 +114,7 @@ TEST_CASE("LIRF learns to lock the aliased door where VICE does not and Verify k
   for (double s : verify.success_by_budget) budget += " " + lirf::to_text(s);
   MESSAGE("LIRF+Verify success by iteration budget 1..10:" << budget);
   MESSAGE("pipeline (8k VICE + 100 rollouts + 3k IRF + 15k LIRF steps) took " << took << " s; mean D(o*) in LIRF "
-                                                                               << lirf.lirf_stats().mean_d_star);
+                                                                               << lirf.task_reward_stats().mean_d_star);
   CHECK(vice <= 0.1);
   CHECK(vice_verify.success_rate <= 0.1);
   CHECK(lirf_rate >= 0.8);
@@ -157,7 +157,7 @@ TEST_CASE("baselines on the toy door: GT state reward GAIfO and Manual IRF") {
     using Manual = lirf::testing::ConstantPolicy<Vec<4>, Vec<1>>;  // pull, gently, three times
     double sum = 0;
     for (std::uint64_t seed = 1; seed <= 4; ++seed) {
-      lirf::Lirf<World, TaskSac, lirf::Vice<Net>, Manual> manual(env, toy_config(seed), Manual{Vec<1>(0.7f)});
+      lirf::LirfPipeline<World, TaskSac, lirf::Vice<Net>, Manual> manual(env, toy_config(seed), Manual{Vec<1>(0.7f)});
       manual.run();
       const double vice = lirf::evaluate(env, manual.initial_task_policy(), 200, ev).success_rate;
       const double rate = lirf::evaluate(env, manual.task_policy(), 200, ev).success_rate;

@@ -24,7 +24,7 @@
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
 #include "lirf/reward/irf.hpp"
-#include "lirf/reward/lirf.hpp"
+#include "lirf/reward/task_reward.hpp"
 #include "lirf/rl/loop.hpp"
 
 namespace lirf {
@@ -102,11 +102,11 @@ class IrfRefresh {
 
 // Eq. 2 paid by a pi_R that IrfRefresh keeps training: a RewardSource for stage 4.
 template <InteractiveEnvironment World, class ProbeAgent, class C>
-class RefreshedLirfReward {
+class RefreshedTaskReward {
  public:
-  RefreshedLirfReward(const C& d, ProbeAgent& pi_r, const LirfConfig& lirf, IrfRefresh<World, ProbeAgent, C> refresh,
+  RefreshedTaskReward(const C& d, ProbeAgent& pi_r, const TaskRewardConfig& cfg, IrfRefresh<World, ProbeAgent, C> refresh,
                       Rng rng)
-      : eq2_(d, pi_r, lirf, std::move(rng)), refresh_(std::move(refresh)) {}
+      : eq2_(d, pi_r, cfg, std::move(rng)), refresh_(std::move(refresh)) {}
 
   Scalar reward(World& env, const Step<typename World::Observation>& s, int t, bool last) {
     if (!last) return eq2_.reward(env, s, t, last);
@@ -125,17 +125,17 @@ class RefreshedLirfReward {
   template <class Env>
   bool resume_next(Env& env) { return eq2_.resume_next(env); }
 
-  const LirfRewardStats& stats() const { return eq2_.stats(); }
+  const TaskRewardStats& stats() const { return eq2_.stats(); }
   const IrfRefresh<World, ProbeAgent, C>& refresh() const { return refresh_; }
 
  private:
   using State = typename World::State;
-  LirfReward<C, ProbeAgent> eq2_;
+  TaskReward<C, ProbeAgent> eq2_;
   IrfRefresh<World, ProbeAgent, C> refresh_;
 };
 
-struct RefreshedLirfStats {
-  LirfRewardStats lirf;
+struct RefreshedTaskRewardStats {
+  TaskRewardStats task_reward;
   IrfRefreshStats refresh;
 };
 
@@ -143,13 +143,13 @@ struct RefreshedLirfStats {
 // steps against Eq. 2 while `pi_r` keeps training on P, N and pi_T's outcomes.
 template <InteractiveEnvironment Env, Agent<Env> A, class C, class ProbeAgent, class OnEpisode = NoCallback>
   requires Classifier<C, FrameOf<Env>> && Agent<ProbeAgent, IrfPomdp<Env>>
-RefreshedLirfStats train_lirf_refreshed(Env& env, A& agent, const C& d, ProbeAgent& pi_r,
+RefreshedTaskRewardStats train_lirf_refreshed(Env& env, A& agent, const C& d, ProbeAgent& pi_r,
                                         std::vector<typename Env::State> positives,
-                                        std::vector<typename Env::State> negatives, const LirfConfig& lirf,
+                                        std::vector<typename Env::State> negatives, const TaskRewardConfig& task_reward,
                                         const IrfRefreshConfig& refresh, long steps, Rng& rng,
                                         OnEpisode&& on_episode = {}) {
   IrfRefresh<Env, ProbeAgent, C> critic(pi_r, d, std::move(positives), std::move(negatives), refresh, rng.split());
-  RefreshedLirfReward<Env, ProbeAgent, C> reward(d, pi_r, lirf, std::move(critic), rng.split());
+  RefreshedTaskReward<Env, ProbeAgent, C> reward(d, pi_r, task_reward, std::move(critic), rng.split());
   train(env, agent, reward, steps, rng, std::forward<OnEpisode>(on_episode));
   return {reward.stats(), reward.refresh().stats()};
 }

@@ -1,6 +1,6 @@
 #pragma once
 // The whole of Alg. 1 as one type:
-//   Lirf<History<MiniDoor, 4>, Sac<12, 2>, Vice<Mlp<3, 64, 64, 1>>, Sac<12, 2>> lirf(env, cfg);
+//   LirfPipeline<History<MiniDoor, 4>, Sac<12, 2>, Vice<Mlp<3, 64, 64, 1>>, Sac<12, 2>> lirf(env, cfg);
 //   lirf.run("run.ckpt");   // VICE -> negatives -> IRF -> LIRF, checkpointing after each stage
 // Each stage is also callable on its own (run_vice, run_negatives, run_irf, run_lirf), and each
 // has a free function of its own (train_vice, collect_negatives, train_irf, train_lirf).
@@ -36,7 +36,7 @@
 #include "lirf/reward/checkpointing.hpp"
 #include "lirf/reward/irf.hpp"
 #include "lirf/reward/irf_refresh.hpp"
-#include "lirf/reward/lirf.hpp"
+#include "lirf/reward/task_reward.hpp"
 #include "lirf/reward/negatives.hpp"
 #include "lirf/reward/threshold.hpp"
 #include "lirf/reward/vice.hpp"
@@ -68,7 +68,7 @@ struct LirfPipelineConfig {
   long irf_steps = 20'000;           // stage 3, probe steps (paper: about 20k for every IRF)
   bool replace_destroyed_positives = false;  // ground-truth example keeping (IRF consumption count)
   long lirf_steps = 100'000;         // stage 4, environment steps
-  LirfConfig lirf;
+  TaskRewardConfig task_reward;
   IrfRefreshConfig irf_refresh;      // stage 4: pi_R keeps learning on pi_T's outcomes (off: every = 0)
   LirfStart start = LirfStart::fine_tune;
   SacConfig task_sac;                // pi_T^0 (stage 1) and, unless lirf_sac is set, pi_T (stage 4)
@@ -88,7 +88,7 @@ struct LirfPipelineConfig {
     require(irf_steps >= 0, w, "irf_steps must be >= 0", irf_steps);
     require(lirf_steps >= 0, w, "lirf_steps must be >= 0", lirf_steps);
     vice.validate();
-    lirf.validate();
+    task_reward.validate();
     irf_refresh.validate();
     task_sac.validate();
     if (lirf_sac) lirf_sac->validate();
@@ -141,7 +141,7 @@ template <InteractiveEnvironment Env, class TaskAgent = DefaultTaskSac<Env>, cla
           class ProbeAgent = DefaultProbeSac<Env>>
   requires PipelineAgentFor<TaskAgent, Env> && ViceStageFor<ViceT, Env> && ProbeFor<ProbeAgent, Env> &&
            SerializableState<typename Env::State>
-class Lirf {
+class LirfPipeline {
  public:
   using State = typename Env::State;
   using ClassifierType = std::remove_cvref_t<decltype(std::declval<const ViceT&>().classifier())>;
@@ -150,16 +150,16 @@ class Lirf {
   using EpisodeCallback = std::function<void(Stage, const EpisodeInfo&)>;
 
   // A learned probe is built from cfg.probe_sac; a fixed (scripted) one is passed in.
-  Lirf(Env& env, const LirfPipelineConfig& cfg)
+  LirfPipeline(Env& env, const LirfPipelineConfig& cfg)
     requires learned_probe
-      : Lirf(env, cfg, pipeline_detail::make<ProbeAgent>(cfg.probe_sac, pipeline_detail::mix(cfg.seed, 3))) {}
-  Lirf(Env& env, const LirfPipelineConfig& cfg, ProbeAgent probe)
+      : LirfPipeline(env, cfg, pipeline_detail::make<ProbeAgent>(cfg.probe_sac, pipeline_detail::mix(cfg.seed, 3))) {}
+  LirfPipeline(Env& env, const LirfPipelineConfig& cfg, ProbeAgent probe)
       : env_(env), cfg_((cfg.validate(), cfg)),
         task0_(pipeline_detail::make<TaskAgent>(cfg_.task_sac, pipeline_detail::mix(cfg_.seed, 1))),
         vice_(pipeline_detail::make<ViceT>(cfg_.vice, pipeline_detail::mix(cfg_.seed, 2))), probe_(std::move(probe)),
         task_(pipeline_detail::make<TaskAgent>(cfg_.stage4_sac(), pipeline_detail::mix(cfg_.seed, 4))) {
     if (cfg_.irf_refresh.enabled() && !learned_probe)
-      throw Error("Lirf", "irf_refresh needs a learned probe, not a fixed policy",
+      throw Error("LirfPipeline", "irf_refresh needs a learned probe, not a fixed policy",
                   "every = " + to_text(cfg_.irf_refresh.every));
   }
 
@@ -214,15 +214,15 @@ class Lirf {
     if constexpr (learned_probe) {
       if (cfg_.irf_refresh.enabled()) {
         start_refreshed_probe();
-        const auto r = train_lirf_refreshed(env_, task_, vice_.classifier(), *refreshed_, p_, n_, cfg_.lirf,
+        const auto r = train_lirf_refreshed(env_, task_, vice_.classifier(), *refreshed_, p_, n_, cfg_.task_reward,
                                             cfg_.irf_refresh, cfg_.lirf_steps, rng, callback(Stage::lirf));
-        lirf_stats_ = r.lirf;
+        task_reward_stats_ = r.task_reward;
         refresh_stats_ = r.refresh;
         refreshed = true;
       }
     }
     if (!refreshed)
-      lirf_stats_ = train_lirf(env_, task_, vice_.classifier(), probe_, cfg_.lirf, cfg_.lirf_steps, rng,
+      task_reward_stats_ = train_lirf(env_, task_, vice_.classifier(), probe_, cfg_.task_reward, cfg_.lirf_steps, rng,
                                callback(Stage::lirf));
     done_ = Stage::lirf;
   }
@@ -262,10 +262,10 @@ class Lirf {
     }
     if (done_ >= Stage::lirf) {
       save_learner(w, "task", task_);
-      w.put_int("lirf/episodes", lirf_stats_.episodes);
-      w.put_scalar("lirf/mean_d_star", lirf_stats_.mean_d_star);
-      w.put_scalar("lirf/last_d_star", lirf_stats_.last_d_star);
-      w.put_int("lirf/retried", lirf_stats_.retried);
+      w.put_int("lirf/episodes", task_reward_stats_.episodes);
+      w.put_scalar("lirf/mean_d_star", task_reward_stats_.mean_d_star);
+      w.put_scalar("lirf/last_d_star", task_reward_stats_.last_d_star);
+      w.put_int("lirf/retried", task_reward_stats_.retried);
       if constexpr (learned_probe) {
         if (refreshed_) {
           save_learner(w, "probe_refreshed", *refreshed_);
@@ -285,12 +285,12 @@ class Lirf {
   void load(const std::filesystem::path& path, Stage last = Stage::lirf) {
     expect(Stage::none, "load");
     const int upto = static_cast<int>(last);
-    if (upto < 0 || upto > 4) throw Error("Lirf::load(" + path.string() + ")", "last must be a Stage", to_text(upto));
+    if (upto < 0 || upto > 4) throw Error("LirfPipeline::load(" + path.string() + ")", "last must be a Stage", to_text(upto));
     const CheckpointReader r(path);
     if (!r.has("lirf/kind") || r.get_string("lirf/kind") != "lirf-pipeline-1")
-      throw Error("Lirf::load(" + path.string() + ")", "not a LIRF pipeline checkpoint", "");
+      throw Error("LirfPipeline::load(" + path.string() + ")", "not a LIRF pipeline checkpoint", "");
     const std::int64_t k = r.get_int("lirf/stages_done");
-    if (k < 0 || k > 4) throw Error("Lirf::load(" + path.string() + ")", "stages_done out of range", to_text(k));
+    if (k < 0 || k > 4) throw Error("LirfPipeline::load(" + path.string() + ")", "stages_done out of range", to_text(k));
     const auto stage = static_cast<Stage>(std::min<std::int64_t>(k, upto));
     if (stage >= Stage::vice) {
       load_learner(r, "task0", task0_);
@@ -307,10 +307,10 @@ class Lirf {
     }
     if (stage >= Stage::lirf) {
       load_learner(r, "task", task_);
-      lirf_stats_.episodes = r.get_int("lirf/episodes");
-      lirf_stats_.mean_d_star = r.get_scalar("lirf/mean_d_star");
-      lirf_stats_.last_d_star = r.get_scalar("lirf/last_d_star");
-      lirf_stats_.retried = r.has("lirf/retried") ? r.get_int("lirf/retried") : 0;  // older files: none
+      task_reward_stats_.episodes = r.get_int("lirf/episodes");
+      task_reward_stats_.mean_d_star = r.get_scalar("lirf/mean_d_star");
+      task_reward_stats_.last_d_star = r.get_scalar("lirf/last_d_star");
+      task_reward_stats_.retried = r.has("lirf/retried") ? r.get_int("lirf/retried") : 0;  // older files: none
       if constexpr (learned_probe) {
         if (r.has("refresh/refreshes")) {
           start_refreshed_probe();
@@ -328,8 +328,8 @@ class Lirf {
   // (threshold.hpp), for VerifyConfig::threshold. Moves the world; reads no ground truth.
   ThresholdCalibration calibrate_threshold(Rng& rng) {
     if (done_ < Stage::irf)
-      throw Error("Lirf::calibrate_threshold", "needs stage 'irf' done", stage_name(done_));
-    return lirf::calibrate_threshold(env_, probe_policy(), vice_.classifier(), p_, n_, rng, true, cfg_.lirf.verdict);
+      throw Error("LirfPipeline::calibrate_threshold", "needs stage 'irf' done", stage_name(done_));
+    return lirf::calibrate_threshold(env_, probe_policy(), vice_.classifier(), p_, n_, rng, true, cfg_.task_reward.verdict);
   }
 
   const LirfPipelineConfig& config() const { return cfg_; }
@@ -348,14 +348,14 @@ class Lirf {
   const std::vector<State>& positives() const { return p_; }
   const std::vector<State>& negatives() const { return n_; }
   const IrfReport& irf_report() const { return irf_report_; }
-  const LirfRewardStats& lirf_stats() const { return lirf_stats_; }
+  const TaskRewardStats& task_reward_stats() const { return task_reward_stats_; }
   const IrfRefreshStats& refresh_stats() const { return refresh_stats_; }
   Rng stage_rng(Stage s) const { return Rng(pipeline_detail::mix(cfg_.seed, 100 + static_cast<std::uint64_t>(s))); }
 
  private:
   void expect(Stage before, const char* what) const {
     if (done_ != before)
-      throw Error(std::string("Lirf::") + what, std::string("needs stage '") + stage_name(before) + "' done last",
+      throw Error(std::string("LirfPipeline::") + what, std::string("needs stage '") + stage_name(before) + "' done last",
                   stage_name(done_));
   }
   void start_refreshed_probe() {
@@ -382,7 +382,7 @@ class Lirf {
   std::vector<State> p_, n_;
   Stage done_ = Stage::none;
   IrfReport irf_report_;
-  LirfRewardStats lirf_stats_;
+  TaskRewardStats task_reward_stats_;
   std::optional<ProbeAgent> refreshed_;  // stage 4's learning copy of pi_R (irf_refresh only)
   IrfRefreshStats refresh_stats_;
   EpisodeCallback on_episode_;

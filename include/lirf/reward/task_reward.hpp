@@ -3,7 +3,7 @@
 //   R(o_t) = D(o_t)                 for t < T
 //   R(o_T) = D(o_T) + lambda D(o*)  at the last step,
 // where o* is the frame after running pi_R (deterministically) in the probe view from s_T
-// (LirfConfig::verdict = IrfVerdict::least pays the least D over the probe's frames instead).
+// (TaskRewardConfig::verdict = IrfVerdict::least pays the least D over the probe's frames instead).
 // lambda = 1000 as in the paper: the terminal term must outweigh the T dense D(o_t) terms,
 // which a single-frame D would otherwise let the policy collect on aliased failures (Table 5).
 //
@@ -11,7 +11,7 @@
 // probe view (the Manual IRF baseline). At the last step the world is left as the probe left
 // it; the training loop resets it next.
 //
-// Verify-aware training (LirfConfig::retries, off by default). LIRF+Verify re-performs pi_T from
+// Verify-aware training (TaskRewardConfig::retries, off by default). LIRF+Verify re-performs pi_T from
 // the world as the probe left it whenever D* <= 0.5: on the door, one the probe pulled open with
 // the latch wherever the failed attempt left it. Alg. 1 trains pi_T only from reset(), so those
 // states are new to it. With retries = k, an episode whose D* <= retry_threshold is followed by
@@ -32,7 +32,7 @@
 
 namespace lirf {
 
-struct LirfConfig {
+struct TaskRewardConfig {
   double lambda = 1000;             // weight of the interactive term (paper, Appendix A.5)
   bool deterministic_probe = true;  // run pi_R's mode, as in evaluation
   IrfVerdict verdict = IrfVerdict::final_frame;  // D(o*) as the paper; see irf.hpp
@@ -40,15 +40,15 @@ struct LirfConfig {
   Scalar retry_threshold = Scalar(0.5);  // re-perform after D* <= this (Verify's threshold)
 
   void validate() const {
-    require(std::isfinite(lambda) && lambda >= 0, "LirfConfig", "lambda must be finite and >= 0", lambda);
-    validate_verdict(verdict, "LirfConfig");
-    require(retries >= 0, "LirfConfig", "retries must be >= 0", retries);
-    require(std::isfinite(retry_threshold) && retry_threshold >= 0 && retry_threshold < 1, "LirfConfig",
+    require(std::isfinite(lambda) && lambda >= 0, "TaskRewardConfig", "lambda must be finite and >= 0", lambda);
+    validate_verdict(verdict, "TaskRewardConfig");
+    require(retries >= 0, "TaskRewardConfig", "retries must be >= 0", retries);
+    require(std::isfinite(retry_threshold) && retry_threshold >= 0 && retry_threshold < 1, "TaskRewardConfig",
             "retry_threshold must be in [0, 1)", retry_threshold);
   }
 };
 
-struct LirfRewardStats {
+struct TaskRewardStats {
   long episodes = 0;            // terminal terms paid
   double last_d_star = 0;       // D(o*) of the last episode
   double mean_d_star = 0;       // running mean of D(o*)
@@ -56,10 +56,10 @@ struct LirfRewardStats {
 };
 
 template <class C, class ProbePolicy>
-class LirfReward {
+class TaskReward {
  public:
   // `rng` drives the probe (its reset and, if not deterministic, its actions); it is copied.
-  LirfReward(const C& d, ProbePolicy& pi_r, const LirfConfig& cfg, Rng rng)
+  TaskReward(const C& d, ProbePolicy& pi_r, const TaskRewardConfig& cfg, Rng rng)
       : d_(d), pi_r_(pi_r), cfg_((cfg.validate(), cfg)), rng_(std::move(rng)) {}
 
   template <InteractiveEnvironment Env>
@@ -90,15 +90,15 @@ class LirfReward {
     return again;
   }
 
-  const LirfRewardStats& stats() const { return stats_; }
-  const LirfConfig& config() const { return cfg_; }
+  const TaskRewardStats& stats() const { return stats_; }
+  const TaskRewardConfig& config() const { return cfg_; }
 
  private:
   const C& d_;
   ProbePolicy& pi_r_;
-  LirfConfig cfg_;
+  TaskRewardConfig cfg_;
   Rng rng_;
-  LirfRewardStats stats_;
+  TaskRewardStats stats_;
   bool retry_ = false;  // the last verdict asks for a re-perform
   int streak_ = 0;      // re-performs in a row so far
 };
@@ -106,9 +106,9 @@ class LirfReward {
 // Stage 4 as one call: trains `agent` (pi_T) for `steps` environment steps against Eq. 2.
 template <InteractiveEnvironment Env, Agent<Env> A, class C, class ProbePolicy, class OnEpisode = NoCallback>
   requires Classifier<C, FrameOf<Env>> && PolicyFor<ProbePolicy, ProbeOf<Env>>
-LirfRewardStats train_lirf(Env& env, A& agent, const C& d, ProbePolicy& pi_r, const LirfConfig& cfg, long steps,
+TaskRewardStats train_lirf(Env& env, A& agent, const C& d, ProbePolicy& pi_r, const TaskRewardConfig& cfg, long steps,
                            Rng& rng, OnEpisode&& on_episode = {}) {
-  LirfReward<C, ProbePolicy> reward(d, pi_r, cfg, rng.split());
+  TaskReward<C, ProbePolicy> reward(d, pi_r, cfg, rng.split());
   train(env, agent, reward, steps, rng, std::forward<OnEpisode>(on_episode));
   return reward.stats();
 }
