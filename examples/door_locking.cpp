@@ -146,7 +146,7 @@ lirf::LirfPipelineConfig config(const Options& o) {
   c.start = o.start;
   // D* is the least D over the probe's frames unless --verdict final (the paper's D(o*)): a
   // learned pi_R sometimes pulls an unlocked door open and pushes it shut again.
-  c.task_reward.verdict = o.verdict;
+  c.task_reward.judge.verdict = o.verdict;
   c.task_reward.retries = o.retries;
   c.irf_refresh.every = 10;   // task episodes between refreshes
   c.irf_refresh.steps = 100;  // two probe episodes each: 0.2 probe steps per task step
@@ -240,7 +240,7 @@ int run(const Options& opt) {
       lirf::evaluate(eval_world, lirf.task_policy(), episodes, eval_rng, true, std::ref(latch));
   lirf::Rng verify_rng = eval_rng;  // the calibrated Verify below starts from the same draws
   lirf::VerifyConfig at_half;
-  at_half.verdict = cfg.task_reward.verdict;
+  at_half.judge = cfg.task_reward.judge;
   const auto verify = lirf::evaluate_verify(eval_world, lirf.task_policy(), lirf.probe_policy(), lirf.classifier(),
                                             episodes, eval_rng, at_half);
   // IRF accuracy on fresh examples: new locked doors and new pi_T^0 outcomes, balanced.
@@ -248,28 +248,28 @@ int run(const Options& opt) {
   const auto fresh_negatives =
       lirf::collect_negatives(eval_world, lirf.initial_task_policy(), episodes, eval_rng, cfg.negative_rollouts);
   examples.insert(examples.end(), fresh_negatives.begin(), fresh_negatives.end());
-  const auto irf = lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, eval_rng, true,
-                                      0.5f, cfg.task_reward.verdict);
+  const auto irf =
+      lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, eval_rng, cfg.task_reward.judge);
   const auto passive = lirf::evaluate_single_frame(eval_world, lirf.classifier(), examples);
 
   // The verdict threshold calibrated on pi_R's outcomes from P and N (no ground truth;
   // threshold.hpp): D sits near 0.5 on closed doors, so at 0.5 a quarter of locked doors read as
   // failures.
   lirf::Rng calibration_rng(opt.seed + 6666);
-  const lirf::ThresholdCalibration tau = lirf.calibrate_threshold(calibration_rng);
+  const lirf::JudgeCalibration tau = lirf.calibrate_threshold(calibration_rng);
   lirf::VerifyConfig calibrated = at_half;
-  calibrated.threshold = tau.threshold;
+  calibrated.judge = tau.judge;
   const auto verify_tau = lirf::evaluate_verify(eval_world, lirf.task_policy(), lirf.probe_policy(),
                                                 lirf.classifier(), episodes, verify_rng, calibrated);
   lirf::Rng irf_tau_rng(opt.seed + 5555);
-  const auto irf_tau = lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, irf_tau_rng,
-                                          true, tau.threshold, cfg.task_reward.verdict);
+  const auto irf_tau =
+      lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, irf_tau_rng, tau.judge);
 
   std::fprintf(stderr,
                "[eval] VICE %.3f  LIRF %.3f  LIRF+Verify %.3f (at %.3f: %.3f)  IRF accuracy %.3f (at %.3f: %.3f; "
                "single frame %.3f)\n",
-               vice.success_rate, plain.success_rate, verify.success_rate, tau.threshold, verify_tau.success_rate,
-               irf.accuracy, tau.threshold, irf_tau.accuracy, passive.accuracy);
+               vice.success_rate, plain.success_rate, verify.success_rate, tau.judge.threshold, verify_tau.success_rate,
+               irf.accuracy, tau.judge.threshold, irf_tau.accuracy, passive.accuracy);
 
   double gt_success = NAN;
   if (opt.gt) {
@@ -291,8 +291,8 @@ int run(const Options& opt) {
   lirf::IrfEvaluation irf3;
   if (refreshed) {
     lirf::Rng irf3_rng(opt.seed + 8888);
-    irf3 = lirf::evaluate_irf(eval_world, lirf.stage3_probe_policy(), lirf.classifier(), examples, irf3_rng, true,
-                              0.5f, cfg.task_reward.verdict);
+    irf3 = lirf::evaluate_irf(eval_world, lirf.stage3_probe_policy(), lirf.classifier(), examples, irf3_rng,
+                              cfg.task_reward.judge);
   }
 
   const double total_seconds = seconds_since(t0);
@@ -303,7 +303,7 @@ int run(const Options& opt) {
                 "| VICE | %.3f |\n| LIRF | %.3f |\n| LIRF+Verify | %.3f (mean %.2f iterations, false claims %.2f) |\n"
                 "| LIRF+Verify, calibrated D(o*) > %.3f | %.3f (mean %.2f iterations, false claims %.2f) |\n",
                 vice.success_rate, plain.success_rate, verify.success_rate, verify.mean_iterations,
-                verify.false_claim_rate, tau.threshold, verify_tau.success_rate, verify_tau.mean_iterations,
+                verify.false_claim_rate, tau.judge.threshold, verify_tau.success_rate, verify_tau.mean_iterations,
                 verify_tau.false_claim_rate);
   table += line;
   // The paper's Fig. 6: success had the budget been k perform-verify iterations.
@@ -337,7 +337,7 @@ int run(const Options& opt) {
   std::snprintf(line, sizeof line,
                 "| IRF at the calibrated threshold %.3f | accuracy %.3f (positives %.3f, negatives %.3f); "
                 "on P and N, where it was chosen: %.3f of P above, %.3f of N at or below |\n",
-                tau.threshold, irf_tau.accuracy, irf_tau.positive_accuracy, irf_tau.negative_accuracy,
+                tau.judge.threshold, irf_tau.accuracy, irf_tau.positive_accuracy, irf_tau.negative_accuracy,
                 tau.positive_rate, tau.negative_rate);
   table += line;
   if (refreshed) {
@@ -359,7 +359,7 @@ int run(const Options& opt) {
   std::printf(
       "door_locking vice=%.3f lirf=%.3f lirf_verify=%.3f irf_accuracy=%.3f gt_state=%.3f threshold=%.3f "
       "lirf_verify_calibrated=%.3f irf_accuracy_calibrated=%.3f seconds=%.0f\n",
-      vice.success_rate, plain.success_rate, verify.success_rate, irf.accuracy, gt_success, tau.threshold,
+      vice.success_rate, plain.success_rate, verify.success_rate, irf.accuracy, gt_success, tau.judge.threshold,
       verify_tau.success_rate, irf_tau.accuracy, total_seconds);
   return 0;
 }

@@ -207,7 +207,7 @@ TEST_CASE("ClassifierConfig and the stage configs reject bad values naming the f
   rejects(R{}, [](R& c) { c.recent = 0; }, "recent");
   rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) { c.irf_refresh.recent = -2; }, "recent");
   rejects(lirf::VerifyConfig{}, [](lirf::VerifyConfig& c) { c.max_iterations = 0; }, "max_iterations");
-  rejects(lirf::VerifyConfig{}, [](lirf::VerifyConfig& c) { c.threshold = 1; }, "threshold");
+  rejects(lirf::VerifyConfig{}, [](lirf::VerifyConfig& c) { c.judge.threshold = 1; }, "threshold");
   rejects(lirf::GaifoConfig{}, [](lirf::GaifoConfig& c) { c.train_steps = -1; }, "train_steps");
   rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) { c.negatives = 0; }, "negatives");
   rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) { c.task_sac.gamma = 2; }, "gamma");
@@ -611,8 +611,8 @@ TEST_CASE("Verify-aware training re-performs from the world the probe left after
     bad.retries = -1;
     CHECK(contains(error_text([&] { bad.validate(); }), "retries"));
     bad.retries = 1;
-    bad.retry_threshold = 1;
-    CHECK(contains(error_text([&] { bad.validate(); }), "retry_threshold"));
+    bad.judge.threshold = 1;
+    CHECK(contains(error_text([&] { bad.validate(); }), "threshold"));
   }
 }
 
@@ -632,7 +632,7 @@ TEST_CASE("a re-perform after a refresh round starts from the world the probe le
   every_episode.steps = 2 * MiniDoor::Probe::horizon;
   lirf::TaskRewardConfig cfg;
   cfg.retries = 1;
-  cfg.retry_threshold = Scalar(0.999);  // whatever this untrained probe does, re-perform
+  cfg.judge.threshold = Scalar(0.999);  // whatever this untrained probe does, re-perform
   lirf::RefreshedTaskReward<World, TinyProbe, SliderD> refreshed(
       d, pi_r, cfg, lirf::IrfRefresh<World, TinyProbe, SliderD>(pi_r, d, p, n, every_episode, rng.split()),
       lirf::Rng(11));
@@ -753,24 +753,24 @@ TEST_CASE("the least verdict sees a door the probe opened and shut again") {
     CHECK(lirf::probe_verdict(env, probe, d, rng) == shut);  // final frame: shut again either way
     CHECK(env.state()[0] == 0.0);
     env.restore(MiniDoor::State(0, theta));
-    const Scalar least = lirf::probe_verdict(env, probe, d, rng, true, lirf::IrfVerdict::least);
+    const Scalar least = lirf::probe_verdict(env, probe, d, rng, lirf::Judge{lirf::IrfVerdict::least});
     CHECK(least == (theta == 0.0 ? shut : opened));  // a locked slider never moved
   }
   // The same choice reaches Eq. 2, Verify, the IRF figures and the threshold calibration.
   lirf::TaskRewardConfig cfg;
-  cfg.verdict = lirf::IrfVerdict::least;
+  cfg.judge.verdict = lirf::IrfVerdict::least;
   lirf::TaskReward<SliderD, PullThenShut> reward(d, probe, cfg, rng.split());
   env.restore(MiniDoor::State(0, 90 * deg));
   CHECK(reward.reward(env, {env.observe(), 0, false}, MiniDoor::horizon, true) ==
         doctest::Approx(shut + 1000 * opened));
   std::vector<MiniDoor::State> examples = {MiniDoor::State(0, 0), MiniDoor::State(0, 90 * deg)};
   CHECK(lirf::evaluate_irf(env, probe, d, examples, rng).accuracy == 0.5);
-  CHECK(lirf::evaluate_irf(env, probe, d, examples, rng, true, 0.5f, lirf::IrfVerdict::least).accuracy == 1.0);
-  const auto tau = lirf::calibrate_threshold(env, probe, d, {examples[0]}, {examples[1]}, rng, true,
-                                             lirf::IrfVerdict::least);
+  CHECK(lirf::evaluate_irf(env, probe, d, examples, rng, lirf::Judge{lirf::IrfVerdict::least}).accuracy == 1.0);
+  const auto tau = lirf::calibrate_threshold(env, probe, d, {examples[0]}, {examples[1]}, rng,
+                                             lirf::Judge{lirf::IrfVerdict::least});
   CHECK(tau.balanced_accuracy() == 1.0);
   lirf::VerifyConfig vc;
-  vc.verdict = lirf::IrfVerdict::least;
+  vc.judge.verdict = lirf::IrfVerdict::least;
   vc.max_iterations = 3;
   TurnOncePolicy pi_t;
   env.restore(MiniDoor::State(0, 90 * deg));
@@ -779,12 +779,12 @@ TEST_CASE("the least verdict sees a door the probe opened and shut again") {
   CHECK(r.iterations == 2);
   // A verdict that is not one of the two is refused wherever it is configured.
   const auto bad = static_cast<lirf::IrfVerdict>(5);
-  CHECK_THROWS_WITH_AS(lirf::probe_verdict(env, probe, d, rng, true, bad), doctest::Contains("verdict"), lirf::Error);
+  CHECK_THROWS_WITH_AS(lirf::probe_verdict(env, probe, d, rng, lirf::Judge{bad}), doctest::Contains("verdict"), lirf::Error);
   lirf::TaskRewardConfig bad_lirf;
-  bad_lirf.verdict = bad;
+  bad_lirf.judge.verdict = bad;
   CHECK_THROWS_WITH_AS(bad_lirf.validate(), doctest::Contains("TaskRewardConfig"), lirf::Error);
   lirf::VerifyConfig bad_verify;
-  bad_verify.verdict = bad;
+  bad_verify.judge.verdict = bad;
   CHECK_THROWS_WITH_AS(bad_verify.validate(), doctest::Contains("VerifyConfig"), lirf::Error);
 }
 
@@ -822,7 +822,7 @@ TEST_CASE("best threshold separates the scores at the middle of the widest gap")
   // Saturated scores: the threshold stays below 1, as VerifyConfig requires.
   const auto top = lirf::best_threshold({1.0f, 1.0f}, {0.2f});
   CHECK(top.threshold == doctest::Approx(0.6));
-  CHECK_NOTHROW(lirf::VerifyConfig{10, top.threshold, true}.validate());
+  CHECK_NOTHROW(lirf::VerifyConfig{10, lirf::Judge{.threshold = top.threshold}, true}.validate());
 }
 
 TEST_CASE("best threshold is never beaten by any other threshold on overlapping scores") {
@@ -865,20 +865,20 @@ TEST_CASE("a calibrated threshold keeps the successes a shy D puts under one hal
     n.push_back(MiniDoor::State(0, rng.uniform(80, 100) * deg));  // shut, unlocked: the pull opens it
   }
   auto gentle = lirf::testing::ConstantPolicy<Vec<4>, Vec<1>>{Vec<1>(0.7f)};
-  lirf::ThresholdCalibration c;
+  lirf::JudgeCalibration c;
   {
     lirf::testing::ArmedScope armed(world.base());  // calibration reads no ground truth
     c = lirf::calibrate_threshold(world, gentle, d, p, n, rng);
   }
   CHECK(world.base().calls() == 0);
-  CHECK(c.threshold < 0.45f);
-  CHECK(c.threshold > 0.1f);
+  CHECK(c.judge.threshold < 0.45f);
+  CHECK(c.judge.threshold > 0.1f);
   CHECK(c.positive_rate == 1.0);
   CHECK(c.negative_rate == 1.0);
   std::vector<MiniDoor::State> examples = p;
   examples.insert(examples.end(), n.begin(), n.end());
   CHECK(lirf::evaluate_irf(world, gentle, d, examples, rng).positive_accuracy == 0.0);
-  CHECK(lirf::evaluate_irf(world, gentle, d, examples, rng, true, c.threshold).accuracy == 1.0);
+  CHECK(lirf::evaluate_irf(world, gentle, d, examples, rng, c.judge).accuracy == 1.0);
   // Verify with it stops on the first success instead of running out of iterations.
   MiniDoor env;
   TurnOncePolicy pi_t;
@@ -886,7 +886,7 @@ TEST_CASE("a calibrated threshold keeps the successes a shy D puts under one hal
   env.restore(MiniDoor::State(1, 90 * deg));
   CHECK(lirf::perform_and_verify(env, pi_t, pull_once, d, rng).iterations == 10);
   env.restore(MiniDoor::State(1, 90 * deg));
-  const auto r = lirf::perform_and_verify(env, pi_t, pull_once, d, rng, lirf::VerifyConfig{10, c.threshold, true});
+  const auto r = lirf::perform_and_verify(env, pi_t, pull_once, d, rng, lirf::VerifyConfig{10, c.judge, true});
   CHECK(r.claimed_success);
   CHECK(r.iterations == 2);
   CHECK(env.success());
@@ -1053,10 +1053,10 @@ TEST_CASE("pipeline stages run in order and report what they produced") {
   const auto mine = lirf.calibrate_threshold(a);
   const auto direct =
       lirf::calibrate_threshold(env, lirf.probe_policy(), lirf.classifier(), lirf.positives(), lirf.negatives(), b);
-  CHECK(mine.threshold == direct.threshold);
+  CHECK(mine.judge.threshold == direct.judge.threshold);
   CHECK(mine.balanced_accuracy() == direct.balanced_accuracy());
-  CHECK(mine.threshold >= 0);
-  CHECK(mine.threshold < 1);
+  CHECK(mine.judge.threshold >= 0);
+  CHECK(mine.judge.threshold < 1);
   CHECK(lirf.irf_report().episodes == 40);
   CHECK(lirf.irf_report().positive_episodes == 20);
   CHECK(lirf.probe_policy().steps() == 120);

@@ -4,10 +4,8 @@
 // visit_state / visit_optimisers (Sac, SuccessClassifier), and the stage results P and N as
 // matrices of states. Floats are stored as their bits, so a round trip is bit-exact.
 //
-// States are serialised through the StateCodec customisation point: Eigen vectors work as they
-// are; any other State either has members `Eigen::VectorXd to_vector() const` and
-// `static State from_vector(const Eigen::VectorXd&)`, or a specialisation of StateCodec<State>.
-// Doubles hold float and double states exactly. (lirf::Rng has no state accessors, so random
+// States are serialised through the StateCodec customisation point (SerializableState,
+// core/extension.hpp). Doubles hold float and double states exactly. (lirf::Rng has no state accessors, so random
 // streams are not saved: the pipeline derives each stage's stream from its seed instead.)
 #include <string>
 #include <type_traits>
@@ -15,32 +13,12 @@
 #include <vector>
 
 #include "lirf/core/error.hpp"
+#include "lirf/core/extension.hpp"
 #include "lirf/io/checkpoint.hpp"
 #include "lirf/nn/adam.hpp"
 #include "lirf/reward/classifier.hpp"
 
 namespace lirf {
-
-template <class S>
-struct StateCodec;  // specialise: static Eigen::VectorXd to_vector(const S&); static S from_vector(const Eigen::VectorXd&)
-
-namespace codec_detail {
-template <class S>
-concept EigenVector = std::is_base_of_v<Eigen::PlainObjectBase<S>, S> && S::ColsAtCompileTime == 1;
-template <class S>
-concept MemberCodec = requires(const S& s, const Eigen::VectorXd& v) {
-  { s.to_vector() } -> std::convertible_to<Eigen::VectorXd>;
-  { S::from_vector(v) } -> std::same_as<S>;
-};
-template <class S>
-concept SpecialisedCodec = requires(const S& s, const Eigen::VectorXd& v) {
-  { StateCodec<S>::to_vector(s) } -> std::convertible_to<Eigen::VectorXd>;
-  { StateCodec<S>::from_vector(v) } -> std::same_as<S>;
-};
-}  // namespace codec_detail
-
-template <class S>
-concept SerializableState = codec_detail::EigenVector<S> || codec_detail::MemberCodec<S> || codec_detail::SpecialisedCodec<S>;
 
 template <SerializableState S>
 Eigen::VectorXd to_vector(const S& s) {
@@ -83,13 +61,6 @@ std::vector<S> get_states(const CheckpointReader& r, const std::string& name) {
   for (Eigen::Index j = 0; j < m.cols(); ++j) states.push_back(lirf::from_vector<S>(m.col(j)));
   return states;
 }
-
-// Anything whose learned numbers and optimisers can be visited (Sac, SuccessClassifier).
-template <class L>
-concept Checkpointable = requires(L& l) {
-  l.visit_state([](const char*, Vector&) {});
-  l.visit_optimisers([](const char*, Adam&) {});
-};
 
 inline void put_adam(CheckpointWriter& w, const std::string& prefix, const Adam& a) {
   w.put(prefix + "/m", a.first_moment());

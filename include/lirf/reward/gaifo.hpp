@@ -15,6 +15,7 @@
 #include "lirf/core/error.hpp"
 #include "lirf/reward/classifier.hpp"
 #include "lirf/rl/loop.hpp"
+#include "lirf/rl/rollout.hpp"
 
 namespace lirf {
 
@@ -69,6 +70,19 @@ concept WorldExpert = requires(X& x, const Env& env, Rng& rng) {
 template <class X, class Env>
 concept Expert = WorldExpert<X, Env> || PolicyFor<X, Env>;
 
+namespace gaifo_detail {
+// A WorldExpert seen as a Policy, so that its demonstrations are ordinary rollouts.
+template <Environment Env, WorldExpert<Env> X>
+struct WorldExpertPolicy {
+  using Observation = typename Env::Observation;
+  using Action = typename Env::Action;
+  X& expert;
+  const Env& world;
+  Action act(const Observation&, Rng& rng, bool) { return expert(world, rng); }
+  void begin_episode() { lirf::begin_episode(expert); }
+};
+}  // namespace gaifo_detail
+
 template <Network Net>
 class Gaifo {
  public:
@@ -91,18 +105,18 @@ class Gaifo {
     requires std::same_as<FrameOf<Env>, Frame>
   void collect_demonstrations(Env& env, X& expert, int n, Rng& rng) {
     require(n > 0, "Gaifo::collect_demonstrations", "n must be positive", n);
+    Frame before;
+    auto pairs = [&](const RolloutStep<Env>& s) {
+      const Frame now = frame(env);
+      if (s.t > 0) d_.add_positive(pair(before, now));
+      before = now;
+    };
     for (int e = 0; e < n; ++e) {
-      if constexpr (requires { expert.begin_episode(); }) expert.begin_episode();
-      auto obs = env.reset(rng);
-      for (int t = 0; t < Env::horizon; ++t) {
-        const Frame before = frame(env);
-        typename Env::Action a;
-        if constexpr (WorldExpert<X, Env>) a = expert(static_cast<const Env&>(env), rng);
-        else a = expert.act(obs, rng, true);
-        const auto s = env.step(a);
-        d_.add_positive(pair(before, frame(env)));
-        obs = s.observation;
-        if (s.terminal) break;
+      if constexpr (WorldExpert<X, Env>) {
+        gaifo_detail::WorldExpertPolicy<Env, X> policy{expert, env};
+        rollout(env, policy, rng, {}, pairs);
+      } else {
+        rollout(env, expert, rng, {}, pairs);
       }
       ++demonstrations_;
     }

@@ -29,58 +29,10 @@
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
 #include "lirf/reward/classifier.hpp"
+#include "lirf/reward/probe.hpp"
 #include "lirf/rl/loop.hpp"
 
 namespace lirf {
-
-// Runs a probe policy in world.probe() for the probe's horizon (stopping early on a terminal
-// step) and returns o*, the frame of the world afterwards. The world is left as the probe left it.
-// on_frame() is called once the probe is reset and after each of its steps, to watch the frames.
-template <InteractiveEnvironment World, class ProbePolicy, class OnFrame>
-  requires PolicyFor<ProbePolicy, ProbeOf<World>> && std::invocable<OnFrame&>
-FrameOf<World> run_probe(World& world, ProbePolicy& pi_r, Rng& rng, bool deterministic, OnFrame&& on_frame) {
-  auto probe = world.probe();
-  if constexpr (requires { pi_r.begin_episode(); }) pi_r.begin_episode();
-  auto o = probe.reset(rng);
-  on_frame();
-  for (int t = 0; t < ProbeOf<World>::horizon; ++t) {
-    const auto s = probe.step(pi_r.act(o, rng, deterministic));
-    o = s.observation;
-    on_frame();
-    if (s.terminal) break;
-  }
-  return frame(world);
-}
-
-template <InteractiveEnvironment World, class ProbePolicy>
-  requires PolicyFor<ProbePolicy, ProbeOf<World>>
-FrameOf<World> run_probe(World& world, ProbePolicy& pi_r, Rng& rng, bool deterministic = true) {
-  return run_probe(world, pi_r, rng, deterministic, [] {});
-}
-
-// How a probe rollout becomes the score D* that Eq. 2, Verify and the IRF figures read.
-//   final_frame  D(o*), the frame after the probe: the paper's choice.
-//   least        the least D(o_t) over the probe's frames, from its reset to o*. A door the
-//                probe was seen to pull open scores as open even if the probe pushed it shut
-//                again before its horizon ran out, which an imperfect pi_R does.
-enum class IrfVerdict { final_frame, least };
-
-inline void validate_verdict(IrfVerdict v, const char* where) {
-  const int k = static_cast<int>(v);
-  require(k == 0 || k == 1, where, "verdict must be IrfVerdict::final_frame or IrfVerdict::least", k);
-}
-
-// Runs pi_R as run_probe does and returns D* by `verdict`. The world is left as the probe left it.
-template <InteractiveEnvironment World, class ProbePolicy, class C>
-  requires PolicyFor<ProbePolicy, ProbeOf<World>> && Classifier<C, FrameOf<World>>
-Scalar probe_verdict(World& world, ProbePolicy& pi_r, const C& d, Rng& rng, bool deterministic = true,
-                     IrfVerdict verdict = IrfVerdict::final_frame) {
-  validate_verdict(verdict, "probe_verdict");
-  if (verdict == IrfVerdict::final_frame) return d.probability(run_probe(world, pi_r, rng, deterministic));
-  Scalar least = 1;
-  run_probe(world, pi_r, rng, deterministic, [&] { least = std::min(least, d.probability(frame(world))); });
-  return least;
-}
 
 // Eq. 1, one step: the reward for frame o_t when sigma was drawn from P (positive) or N.
 template <class C, class O>
@@ -239,7 +191,7 @@ IrfResult<typename World::State> train_irf(World& world, A& probe_agent, const C
 // ---- Evaluation (ground truth; never used for learning) -------------------------------------
 
 struct IrfEvaluation {
-  double accuracy = 0;           // Table 2: D(o*) > 0.5 against the ground-truth label of sigma
+  double accuracy = 0;           // Table 2: the judge's claim against the ground-truth label of sigma
   double positive_accuracy = 0;  // on successful sigma (true positive rate)
   double negative_accuracy = 0;  // on failed sigma (true negative rate)
   int positives = 0, negatives = 0;  // ground-truth counts among the examples
@@ -254,14 +206,14 @@ struct Tally {
   int right_pos = 0, right_neg = 0;
   double sum_pos = 0, sum_neg = 0;
 
-  void add(bool label, Scalar p, Scalar threshold) {
+  void add(bool label, Scalar p, const Judge& judge) {
     if (label) {
       ++e.positives;
-      right_pos += p > threshold;
+      right_pos += judge.claims_success(p);
       sum_pos += p;
     } else {
       ++e.negatives;
-      right_neg += p <= threshold;
+      right_neg += !judge.claims_success(p);
       sum_neg += p;
     }
   }
@@ -278,37 +230,37 @@ struct Tally {
 };
 }  // namespace irf_detail
 
-// Classifies each example by running pi_R from it and judging o* (or, with IrfVerdict::least,
-// the probe's least D), as the paper's Metrics section defines; the label is the world's
-// success() at sigma.
+// Classifies each example by running pi_R from it and judging the run (probe.hpp), as the
+// paper's Metrics section defines; the label is the world's success() at sigma.
 template <InteractiveEnvironment World, class ProbePolicy, class C>
   requires PolicyFor<ProbePolicy, ProbeOf<World>> && Classifier<C, FrameOf<World>>
 IrfEvaluation evaluate_irf(World& world, ProbePolicy& pi_r, const C& d,
-                           const std::vector<typename World::State>& examples, Rng& rng, bool deterministic = true,
-                           Scalar threshold = Scalar(0.5), IrfVerdict verdict = IrfVerdict::final_frame) {
+                           const std::vector<typename World::State>& examples, Rng& rng, const Judge& judge = {}) {
   require(!examples.empty(), "evaluate_irf", "no examples to classify", examples.size());
-  validate_verdict(verdict, "evaluate_irf");
+  judge.validate("evaluate_irf");
   irf_detail::Tally tally;
   for (const auto& sigma : examples) {
     world.restore(sigma);
     const bool label = world.success();
-    tally.add(label, probe_verdict(world, pi_r, d, rng, deterministic, verdict), threshold);
+    tally.add(label, probe_verdict(world, pi_r, d, rng, judge), judge);
     if (label) tally.e.positives_destroyed += !world.success();
   }
   return tally.finish();
 }
 
-// The passive baseline: D on the frame of sigma itself, no interaction. Under state aliasing
-// this cannot beat chance on aliased pairs.
+// The passive baseline: D on the frame of sigma itself, no interaction, at the judge's threshold
+// (its verdict and mode do not apply: there is no probe). Under state aliasing this cannot beat
+// chance on aliased pairs.
 template <ActionableEnvironment World, class C>
   requires Classifier<C, FrameOf<World>>
 IrfEvaluation evaluate_single_frame(World& world, const C& d, const std::vector<typename World::State>& examples,
-                                    Scalar threshold = Scalar(0.5)) {
+                                    const Judge& judge = {}) {
   require(!examples.empty(), "evaluate_single_frame", "no examples to classify", examples.size());
+  judge.validate("evaluate_single_frame");
   irf_detail::Tally tally;
   for (const auto& sigma : examples) {
     world.restore(sigma);
-    tally.add(world.success(), d.probability(frame(world)), threshold);
+    tally.add(world.success(), d.probability(frame(world)), judge);
   }
   return tally.finish();
 }

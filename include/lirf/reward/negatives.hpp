@@ -13,19 +13,16 @@
 
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
+#include "lirf/rl/rollout.hpp"
 
 namespace lirf {
 
 template <ActionableEnvironment Env, class P>
   requires PolicyFor<P, Env>
 typename Env::State rollout_final_state(Env& env, P& policy, Rng& rng, bool deterministic = false) {
-  if constexpr (requires { policy.begin_episode(); }) policy.begin_episode();
-  auto obs = env.reset(rng);
-  for (int t = 0; t < Env::horizon; ++t) {
-    const auto s = env.step(policy.act(obs, rng, deterministic));
-    obs = s.observation;
-    if (s.terminal) break;
-  }
+  RolloutOptions opt;
+  opt.deterministic = deterministic;
+  rollout(env, policy, rng, opt);
   return env.state();
 }
 

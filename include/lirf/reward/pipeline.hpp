@@ -325,11 +325,12 @@ class LirfPipeline {
   }
 
   // The verdict threshold that best separates probe_policy()'s outcomes on P from those on N
-  // (threshold.hpp), for VerifyConfig::threshold. Moves the world; reads no ground truth.
-  ThresholdCalibration calibrate_threshold(Rng& rng) {
+  // (threshold.hpp): stage 4's judge with that threshold, for VerifyConfig::judge. Moves the
+  // world; reads no ground truth.
+  JudgeCalibration calibrate_threshold(Rng& rng) {
     if (done_ < Stage::irf)
       throw Error("LirfPipeline::calibrate_threshold", "needs stage 'irf' done", stage_name(done_));
-    return lirf::calibrate_threshold(env_, probe_policy(), vice_.classifier(), p_, n_, rng, true, cfg_.task_reward.verdict);
+    return lirf::calibrate_threshold(env_, probe_policy(), vice_.classifier(), p_, n_, rng, cfg_.task_reward.judge);
   }
 
   const LirfPipelineConfig& config() const { return cfg_; }

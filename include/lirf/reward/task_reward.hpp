@@ -14,7 +14,7 @@
 // Verify-aware training (TaskRewardConfig::retries, off by default). LIRF+Verify re-performs pi_T from
 // the world as the probe left it whenever D* <= 0.5: on the door, one the probe pulled open with
 // the latch wherever the failed attempt left it. Alg. 1 trains pi_T only from reset(), so those
-// states are new to it. With retries = k, an episode whose D* <= retry_threshold is followed by
+// states are new to it. With retries = k, an episode whose D* the judge does not claim as a success is followed by
 // one that starts from the world as it is (the loop's resume_next, then lirf::resume), at most k
 // in a row, as Verify would run it; it is paid Eq. 2 like any other. No ground truth is read:
 // the decision is the verdict itself. (On the bundled door it did not help; README.)
@@ -28,23 +28,22 @@
 
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
-#include "lirf/reward/irf.hpp"
+#include "lirf/reward/probe.hpp"
+#include "lirf/rl/loop.hpp"
 
 namespace lirf {
 
 struct TaskRewardConfig {
-  double lambda = 1000;             // weight of the interactive term (paper, Appendix A.5)
-  bool deterministic_probe = true;  // run pi_R's mode, as in evaluation
-  IrfVerdict verdict = IrfVerdict::final_frame;  // D(o*) as the paper; see irf.hpp
-  int retries = 0;                  // Verify-aware training: re-performs in a row (0: Alg. 1)
-  Scalar retry_threshold = Scalar(0.5);  // re-perform after D* <= this (Verify's threshold)
+  double lambda = 1000;  // weight of the interactive term (paper, Appendix A.5)
+  // D* of the terminal term: the verdict and pi_R's mode; its threshold is the one a
+  // Verify-aware re-perform follows (D* not above it), as Verify's own.
+  Judge judge;
+  int retries = 0;       // Verify-aware training: re-performs in a row (0: Alg. 1)
 
   void validate() const {
     require(std::isfinite(lambda) && lambda >= 0, "TaskRewardConfig", "lambda must be finite and >= 0", lambda);
-    validate_verdict(verdict, "TaskRewardConfig");
+    judge.validate("TaskRewardConfig");
     require(retries >= 0, "TaskRewardConfig", "retries must be >= 0", retries);
-    require(std::isfinite(retry_threshold) && retry_threshold >= 0 && retry_threshold < 1, "TaskRewardConfig",
-            "retry_threshold must be in [0, 1)", retry_threshold);
   }
 };
 
@@ -67,12 +66,12 @@ class TaskReward {
   Scalar reward(Env& env, const Step<typename Env::Observation>&, int, bool last) {
     Scalar r = d_.probability(frame(env));
     if (last) {
-      const Scalar d_star = probe_verdict(env, pi_r_, d_, rng_, cfg_.deterministic_probe, cfg_.verdict);
+      const Scalar d_star = probe_verdict(env, pi_r_, d_, rng_, cfg_.judge);
       r += static_cast<Scalar>(cfg_.lambda) * d_star;
       ++stats_.episodes;
       stats_.last_d_star = d_star;
       stats_.mean_d_star += (d_star - stats_.mean_d_star) / double(stats_.episodes);
-      retry_ = d_star <= cfg_.retry_threshold && streak_ < cfg_.retries;
+      retry_ = !cfg_.judge.claims_success(d_star) && streak_ < cfg_.retries;
     }
     return r;
   }

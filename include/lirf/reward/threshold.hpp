@@ -11,8 +11,9 @@
 // calibrate_threshold() runs pi_R from every sigma in P (the user's positives) and in N (pi_T^0's
 // outcomes) and returns the threshold that best separates the two sets of D(o*): the largest
 // balanced accuracy, and of the thresholds that reach it the middle one (the upper of two). It
-// reads no ground truth: P and N are the labels LIRF already has. Pass the result to
-// VerifyConfig::threshold (and to evaluate_irf to score the verdict Verify will use).
+// reads no ground truth: P and N are the labels LIRF already has. It returns the Judge it was
+// given with the calibrated threshold: pass it to VerifyConfig::judge (and to evaluate_irf to
+// score the verdict Verify will use).
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -21,12 +22,12 @@
 
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
-#include "lirf/reward/irf.hpp"
+#include "lirf/reward/probe.hpp"
 
 namespace lirf {
 
 struct ThresholdCalibration {
-  Scalar threshold = Scalar(0.5);
+  Scalar threshold = Judge{}.threshold;
   double positive_rate = 0;  // share of P's scores above the threshold
   double negative_rate = 0;  // share of N's scores at or below it
   double balanced_accuracy() const { return 0.5 * (positive_rate + negative_rate); }
@@ -81,15 +82,24 @@ inline ThresholdCalibration best_threshold(const std::vector<Scalar>& positives,
   return c;
 }
 
-// Runs pi_R from each sigma in P and in N (restoring it first) and calibrates on the D(o*).
+// A judge with its threshold calibrated, and how well that threshold separates P from N.
+struct JudgeCalibration {
+  Judge judge;
+  double positive_rate = 0;  // share of P's scores the judge claims as successes
+  double negative_rate = 0;  // share of N's scores it does not
+  double balanced_accuracy() const { return 0.5 * (positive_rate + negative_rate); }
+};
+
+// Runs pi_R from each sigma in P and in N (restoring it first), scores each run by `judge`'s
+// verdict and mode, and returns `judge` with the threshold that best separates the scores.
 // Moves `world`; never calls success().
 template <InteractiveEnvironment World, class ProbePolicy, class C>
   requires PolicyFor<ProbePolicy, ProbeOf<World>> && Classifier<C, FrameOf<World>>
-ThresholdCalibration calibrate_threshold(World& world, ProbePolicy& pi_r, const C& d,
-                                         const std::vector<typename World::State>& positives,
-                                         const std::vector<typename World::State>& negatives, Rng& rng,
-                                         bool deterministic = true,
-                                         IrfVerdict verdict = IrfVerdict::final_frame) {
+JudgeCalibration calibrate_threshold(World& world, ProbePolicy& pi_r, const C& d,
+                                     const std::vector<typename World::State>& positives,
+                                     const std::vector<typename World::State>& negatives, Rng& rng,
+                                     const Judge& judge = {}) {
+  judge.validate("calibrate_threshold");
   require(!positives.empty(), "calibrate_threshold", "need at least one positive example", positives.size());
   require(!negatives.empty(), "calibrate_threshold", "need at least one negative example", negatives.size());
   auto scores = [&](const std::vector<typename World::State>& examples) {
@@ -97,13 +107,19 @@ ThresholdCalibration calibrate_threshold(World& world, ProbePolicy& pi_r, const 
     out.reserve(examples.size());
     for (const auto& sigma : examples) {
       world.restore(sigma);
-      out.push_back(probe_verdict(world, pi_r, d, rng, deterministic, verdict));
+      out.push_back(probe_verdict(world, pi_r, d, rng, judge));
     }
     return out;
   };
   const std::vector<Scalar> p = scores(positives);
   const std::vector<Scalar> n = scores(negatives);
-  return best_threshold(p, n);
+  const ThresholdCalibration best = best_threshold(p, n);
+  JudgeCalibration c;
+  c.judge = judge;
+  c.judge.threshold = best.threshold;
+  c.positive_rate = best.positive_rate;
+  c.negative_rate = best.negative_rate;
+  return c;
 }
 
 }  // namespace lirf

@@ -2,8 +2,8 @@
 // LIRF+Verify (Appendix A.1, Alg. 2): perform, verify, and perform again if unconvinced.
 //   1. run pi_T for one task episode from the world as it is;
 //   2. keep the world, run pi_R in the probe view; o* is the frame afterwards;
-//   3. stop if D(o*) > 0.5 or after 10 iterations; else keep the world and repeat from 1.
-// (VerifyConfig::verdict = IrfVerdict::least judges the least D over the probe's frames.)
+//   3. stop if the Judge claims success (D(o*) > 0.5 by default) or after 10 iterations; else
+//      keep the world and repeat from 1.
 // The world is never reset in between: the task policy resumes from it as it is (lirf::resume;
 // on the bundled door the task robot's hand returns to its start pose, the door and latch stay).
 //
@@ -18,26 +18,24 @@
 
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
-#include "lirf/reward/irf.hpp"
+#include "lirf/reward/probe.hpp"
+#include "lirf/rl/rollout.hpp"
 
 namespace lirf {
 
 struct VerifyConfig {
-  int max_iterations = 10;          // perform-verify cycles before giving up (Alg. 2)
-  Scalar threshold = Scalar(0.5);   // D(o*) above this claims success
-  bool deterministic = true;        // both policies act by their mode
-  IrfVerdict verdict = IrfVerdict::final_frame;  // D(o*) as the paper; see irf.hpp
+  int max_iterations = 10;      // perform-verify cycles before giving up (Alg. 2)
+  Judge judge;                  // how each verification is judged (probe.hpp)
+  bool deterministic_task = true;  // pi_T performs by its mode
 
   void validate() const {
-    validate_verdict(verdict, "VerifyConfig");
+    judge.validate("VerifyConfig");
     require(max_iterations > 0, "VerifyConfig", "max_iterations must be positive", max_iterations);
-    require(std::isfinite(threshold) && threshold >= 0 && threshold < 1, "VerifyConfig",
-            "threshold must be in [0, 1)", threshold);
   }
 };
 
 struct VerifyResult {
-  bool claimed_success = false;  // D(o*) > threshold at the last verification
+  bool claimed_success = false;  // the judge claimed success at the last verification
   int iterations = 0;            // perform-verify cycles used, 1..max_iterations
   Scalar d_star = 0;             // D(o*) of the last verification
 };
@@ -66,9 +64,9 @@ class Verifier {
     VerifyResult r;
     for (int i = 1; i <= cfg_.max_iterations; ++i) {
       perform(env, rng);
-      r.d_star = probe_verdict(env, pi_r_, d_, rng, cfg_.deterministic, cfg_.verdict);
+      r.d_star = probe_verdict(env, pi_r_, d_, rng, cfg_.judge);
       r.iterations = i;
-      r.claimed_success = r.d_star > cfg_.threshold;
+      r.claimed_success = cfg_.judge.claims_success(r.d_star);
       on_iteration(VerifyIteration{i, r.d_star, r.claimed_success});
       if (r.claimed_success) break;
     }
@@ -79,14 +77,11 @@ class Verifier {
   template <InteractiveEnvironment Env>
     requires PolicyFor<TaskPolicy, Env>
   void perform(Env& env, Rng& rng) {
-    if constexpr (requires { pi_t_.begin_episode(); }) pi_t_.begin_episode();
     // The probe had the world; the task robot takes it back as it is (history and clock restart).
-    auto obs = resume(env, rng);
-    for (int t = 0; t < Env::horizon; ++t) {
-      const auto s = env.step(pi_t_.act(obs, rng, cfg_.deterministic));
-      obs = s.observation;
-      if (s.terminal) break;
-    }
+    RolloutOptions opt;
+    opt.start = EpisodeStart::resume;
+    opt.deterministic = cfg_.deterministic_task;
+    rollout(env, pi_t_, rng, opt);
   }
 
   const VerifyConfig& config() const { return cfg_; }
@@ -113,7 +108,7 @@ VerifyResult perform_and_verify(Env& env, TaskPolicy& pi_t, ProbePolicy& pi_r, c
 struct VerifyEvaluation {
   int episodes = 0;
   double success_rate = 0;     // ground truth at the end of LIRF+Verify (Table 1)
-  double claimed_rate = 0;     // episodes that stopped with D(o*) > threshold
+  double claimed_rate = 0;     // episodes that stopped with a claim of success
   double false_claim_rate = 0; // claimed success, ground truth failure
   double mean_iterations = 0;
   // success_by_budget[k - 1]: ground-truth success rate had the budget been k iterations (Fig. 6);

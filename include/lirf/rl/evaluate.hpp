@@ -14,6 +14,7 @@
 
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
+#include "lirf/rl/rollout.hpp"
 
 namespace lirf {
 
@@ -42,21 +43,16 @@ Evaluation evaluate(Env& env, P& policy, int episodes, Rng& rng, bool determinis
   Evaluation ev;
   ev.returns.reserve(static_cast<std::size_t>(episodes));
   int successes = 0;
+  RolloutOptions opt;
+  opt.deterministic = deterministic;
   for (int e = 0; e < episodes; ++e) {
-    if constexpr (requires { policy.begin_episode(); }) policy.begin_episode();
-    auto obs = env.reset(rng);
-    EvaluationEpisode ep{e, 0, 0.0};
-    while (ep.steps < Env::horizon) {
-      auto s = env.step(policy.act(obs, rng, deterministic));
-      ++ep.steps;
-      ep.ret += s.reward;
-      obs = s.observation;
-      if (s.terminal) break;
-    }
-    if constexpr (ActionableEnvironment<Env>) successes += env.success() ? 1 : 0;
-    on_end(std::as_const(env), std::as_const(ep));
-    ev.returns.push_back(ep.ret);
-    ev.mean_return += ep.ret / episodes;
+    const RolloutResult r = rollout(env, policy, rng, opt, Ignore{}, [&](const Env& world, const RolloutResult& end) {
+      if constexpr (ActionableEnvironment<Env>) successes += world.success() ? 1 : 0;
+      const EvaluationEpisode ep{e, end.steps, end.ret};
+      on_end(world, ep);
+    });
+    ev.returns.push_back(r.ret);
+    ev.mean_return += r.ret / episodes;
   }
   if constexpr (ActionableEnvironment<Env>) ev.success_rate = double(successes) / episodes;
   return ev;

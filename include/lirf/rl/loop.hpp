@@ -8,28 +8,10 @@
 
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
+#include "lirf/core/extension.hpp"
+#include "lirf/rl/rollout.hpp"
 
 namespace lirf {
-
-// A learner the loop can drive (Sac is one).
-template <class A, class E>
-concept Agent = PolicyFor<A, E> &&
-    requires(A& a, const typename E::Observation& o, const typename E::Action& u, Scalar r, Rng& rng) {
-      { a.collect_action(o, rng) } -> std::same_as<typename E::Action>;
-      a.observe(o, u, r, o, bool{});
-      a.train_step(rng);
-    };
-
-// reward(env, step, t, last): what the agent is paid for the transition just taken; `t` counts
-// steps from 1 in the episode, `last` is true on its final step. Optional: begin_episode(env);
-// resume_next(env), true when the next episode is to start from the world as it is (resume())
-// instead of env.reset(), as LIRF's Verify-aware training asks after a failed verdict; and the
-// agent's begin_episode() (e.g. Sac's correlated exploration noise).
-template <class R, class E>
-concept RewardSource = Environment<E> &&
-    requires(R& r, E& env, const Step<typename E::Observation>& s, int t, bool last) {
-      { r.reward(env, s, t, last) } -> std::convertible_to<Scalar>;
-    };
 
 // Pays what the environment pays.
 struct EnvReward {
@@ -57,13 +39,11 @@ void train(Env& env, A& agent, R& reward, long steps, Rng& rng, OnEpisode&& on_e
            OnStep&& on_step = {}) {
   require(steps >= 0, "train", "steps must be >= 0", steps);
   EpisodeInfo info;
+  // The reward source's hooks, then the agent's, then reset or resume (extension.hpp).
   auto begin = [&] {
-    bool again = false;
-    if constexpr (requires { { reward.resume_next(env) } -> std::convertible_to<bool>; })
-      again = reward.resume_next(env);
-    if constexpr (requires { reward.begin_episode(env); }) reward.begin_episode(env);
-    if constexpr (requires { agent.begin_episode(); }) agent.begin_episode();
-    return again ? resume(env, rng) : env.reset(rng);
+    const bool again = resume_next(reward, env);
+    begin_episode(reward, env);
+    return start_episode(env, agent, rng, again ? EpisodeStart::resume : EpisodeStart::reset);
   };
   auto obs = begin();
   int t = 0;
