@@ -152,20 +152,20 @@ lirf::LirfPipelineConfig config(const Options& o) {
   c.irf_refresh.steps = 100;  // two probe episodes each: 0.2 probe steps per task step
   c.irf_refresh.recent = 200;
   c.irf_refresh.warm_up = o.refresh_warm_up;
-  c.task_sac.buffer_size = std::max(c.vice_steps, c.lirf_steps);
-  c.task_sac.threads = c.probe_sac.threads = o.threads;  // bit-identical results either way
-  c.task_sac.learning_starts = 1000;
-  // Stage 4's SAC (c.lirf_sac): pi_T^0's with a batch of 128 (--batch). Half the batch halves
+  c.task.buffer_size = std::max(c.vice_steps, c.lirf_steps);
+  c.task.threads = c.probe.threads = o.threads;  // bit-identical results either way
+  c.task.learning_starts = 1000;
+  // Stage 4's SAC (c.lirf_task): pi_T^0's with a batch of 128 (--batch). Half the batch halves
   // the update, which is most of stage 4, and with it seeds 3 and 4 found the turn at 100-250k
   // steps, where at 256 they had not by 500k (README: measured). --correlation B or --octaves K
   // give it AR(1) or pink-like exploration noise (SacConfig::exploration_correlation, _octaves);
   // each taught some seeds and cost others, so the default stays SAC's noise.
-  c.lirf_sac = c.task_sac;
-  c.lirf_sac->batch_size = o.batch;
-  c.lirf_sac->exploration_correlation = o.correlation;
-  c.lirf_sac->exploration_octaves = o.octaves;
-  c.probe_sac.buffer_size = c.irf_steps;
-  c.probe_sac.learning_starts = 1000;
+  c.lirf_task = c.task;
+  c.lirf_task->batch_size = o.batch;
+  c.lirf_task->exploration_correlation = o.correlation;
+  c.lirf_task->exploration_octaves = o.octaves;
+  c.probe.buffer_size = c.irf_steps;
+  c.probe.learning_starts = 1000;
   return c;
 }
 
@@ -277,7 +277,7 @@ int run(const Options& opt) {
     std::fprintf(stderr, "[gt-state] training %ld steps\n", cfg.lirf_steps + cfg.vice_steps);
     lirf::Rng gt_rng(opt.seed + 99);
     World gt_world;
-    lirf::DefaultTaskSac<World> gt_agent(cfg.stage4_sac(), gt_rng);  // LIRF's pi_T's SAC
+    lirf::DefaultTaskSac<World> gt_agent(cfg.stage4_task(), gt_rng);  // LIRF's pi_T's SAC
     lirf::GroundTruthReward gt_reward;
     lirf::Progress gt_progress("gt-state", cfg.lirf_steps + cfg.vice_steps);
     lirf::train(gt_world, gt_agent, gt_reward, cfg.lirf_steps + cfg.vice_steps, gt_rng,

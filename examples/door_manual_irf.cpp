@@ -58,9 +58,9 @@ int main(int argc, char** argv) try {
   lirf::LirfPipelineConfig cfg;
   cfg.seed = seed;
   cfg.positives = 110;
-  cfg.task_sac.buffer_size = steps;
-  cfg.task_sac.learning_starts = 1000;
-  cfg.task_sac.threads = 2;  // bit-identical to one thread, faster on two cores
+  cfg.task.buffer_size = steps;
+  cfg.task.learning_starts = 1000;
+  cfg.task.threads = 2;  // bit-identical to one thread, faster on two cores
   World stage1_world;
   lirf::LirfPipeline<World> stages(stage1_world, cfg);
   stages.load(ckpt, lirf::Stage::vice);
@@ -69,7 +69,7 @@ int main(int argc, char** argv) try {
   // Stage 4 with the scripted probe: the Manual IRF baseline.
   World world;
   lirf::Rng rng(seed + 200);
-  lirf::DefaultTaskSac<World> pi_t(cfg.task_sac, rng);
+  lirf::DefaultTaskSac<World> pi_t(cfg.task, rng);
   ManualProbe probe;
   lirf::Progress progress("manual-irf lirf", steps);
   double recent = 0;

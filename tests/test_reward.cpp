@@ -67,7 +67,7 @@ lirf::LirfPipelineConfig tiny_pipeline(std::uint64_t seed = 7) {
   c.vice_steps = 240;
   c.irf_steps = 120;
   c.lirf_steps = 240;
-  c.task_sac = c.probe_sac = tiny_sac();
+  c.task = c.probe = tiny_sac();
   c.vice.classifier.batch_size = 32;
   c.vice.train_every = 4;
   return c;
@@ -210,10 +210,10 @@ TEST_CASE("ClassifierConfig and the stage configs reject bad values naming the f
   rejects(lirf::VerifyConfig{}, [](lirf::VerifyConfig& c) { c.judge.threshold = 1; }, "threshold");
   rejects(lirf::GaifoConfig{}, [](lirf::GaifoConfig& c) { c.train_steps = -1; }, "train_steps");
   rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) { c.negatives = 0; }, "negatives");
-  rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) { c.task_sac.gamma = 2; }, "gamma");
+  rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) { c.task.gamma = 2; }, "gamma");
   rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) {
-    c.lirf_sac = c.task_sac;
-    c.lirf_sac->exploration_correlation = 1;
+    c.lirf_task = c.task;
+    c.lirf_task->exploration_correlation = 1;
   }, "exploration_correlation");
   rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) { c.task_reward.retries = -1; }, "retries");
   CHECK_NOTHROW(C{}.validate());
@@ -1067,15 +1067,15 @@ TEST_CASE("pipeline stages run in order and report what they produced") {
   CHECK(contains(error_text([&] { lirf.run_vice(); }), "needs stage 'none'"));
 }
 
-TEST_CASE("stage 4's pi T learns with lirf_sac when it is set and pi T0 with task_sac") {
+TEST_CASE("stage 4's pi T learns with lirf_task when it is set and pi T0 with task") {
   World env;
   auto cfg = tiny_pipeline(5);
   {
     TinyLirf same(env, cfg);
     CHECK(same.task_policy().config().exploration_correlation == 0);
   }
-  cfg.lirf_sac = cfg.task_sac;
-  cfg.lirf_sac->exploration_correlation = 0.8;
+  cfg.lirf_task = cfg.task;
+  cfg.lirf_task->exploration_correlation = 0.8;
   TinyLirf lirf(env, cfg);
   CHECK(lirf.initial_task_policy().config().exploration_correlation == 0);
   CHECK(lirf.task_policy().config().exploration_correlation == 0.8);
@@ -1194,7 +1194,7 @@ TEST_CASE("a refreshed stage 4 trains a copy of pi R and keeps stage 3's") {
   // Like any new SAC learner, the copy first takes the probe config's 50 uniform-random steps
   // (warm_up, the default) and then updates after every stored transition; without warm_up it
   // learns from its first step.
-  CHECK(lirf.probe_policy().stats().updates == 10 * cfg.irf_refresh.steps - cfg.probe_sac.learning_starts);
+  CHECK(lirf.probe_policy().stats().updates == 10 * cfg.irf_refresh.steps - cfg.probe.learning_starts);
   {
     World env3;
     auto cold = cfg;
@@ -1309,4 +1309,156 @@ TEST_CASE("a pipeline resumed from any stage checkpoint matches an uninterrupted
   CHECK(done.task_reward_stats().mean_d_star == full.task_reward_stats().mean_d_star);
   done.run();
   CHECK(learned_numbers(done.task_policy()) == learned_numbers(full.task_policy()));
+}
+
+// ---- any learner that meets the concepts ------------------------------------------------------
+
+namespace {
+
+// A deliberately simple non-SAC learner: a linear policy tanh(W o + b), Gaussian exploration,
+// and a trivial update (the bias steps along the last explored action, weighted by its reward).
+// It need not learn the door: it shows the pipeline composes with an agent of its own Config.
+struct LinearConfig {
+  double step_size = 0.01;
+  double noise = 0.3;
+  void validate() const {
+    lirf::require(step_size > 0 && std::isfinite(step_size), "LinearConfig", "step_size must be positive", step_size);
+    lirf::require(noise >= 0 && std::isfinite(noise), "LinearConfig", "noise must be >= 0", noise);
+  }
+};
+
+template <int O, int A>
+class LinearAgent {
+ public:
+  using Config = LinearConfig;
+  using Observation = Vec<O>;
+  using Action = Vec<A>;
+
+  LinearAgent(const Config& cfg, lirf::Rng& rng) : cfg_((cfg.validate(), cfg)), w_(lirf::Vector::Zero(A * (O + 1))) {
+    for (Eigen::Index i = 0; i < w_.size(); ++i) w_[i] = static_cast<Scalar>(0.1 * rng.normal());
+  }
+  Action act(const Observation& o, lirf::Rng&, bool) const {
+    const Eigen::Map<const lirf::Mat<A, O>> w(w_.data());
+    const Eigen::Map<const Vec<A>> b(w_.data() + A * O);
+    return (w * o + b).array().tanh().matrix();
+  }
+  Action collect_action(const Observation& o, lirf::Rng& rng) {
+    Action a = act(o, rng, false);
+    for (int i = 0; i < A; ++i)
+      a[i] = std::clamp(a[i] + static_cast<Scalar>(cfg_.noise * rng.normal()), Scalar(-1), Scalar(1));
+    return a;
+  }
+  void observe(const Observation&, const Action& a, Scalar r, const Observation&, bool) {
+    last_action_ = a;
+    last_reward_ = r;
+  }
+  void train_step(lirf::Rng&) {
+    Eigen::Map<Vec<A>> b(w_.data() + A * O);
+    b += static_cast<Scalar>(cfg_.step_size) * last_reward_ * last_action_;
+    b = b.cwiseMax(Scalar(-3)).cwiseMin(Scalar(3));
+    ++steps_;
+  }
+  long steps() const { return steps_; }
+
+  template <class V>
+  void visit_state(V&& v) {
+    v("w", w_);
+  }
+  template <class V>
+  void visit_optimisers(V&&) {}  // none: the update has no state of its own
+
+ private:
+  LinearConfig cfg_;
+  lirf::Vector w_;
+  Action last_action_ = Action::Zero();
+  Scalar last_reward_ = 0;
+  long steps_ = 0;
+};
+
+using LinearTask = LinearAgent<12, 2>;
+using LinearProbe = LinearAgent<4, 1>;
+using LinearLirf = lirf::LirfPipeline<World, LinearTask, TinyVice, LinearProbe>;
+static_assert(lirf::PipelineAgentFor<LinearTask, World> && lirf::PipelineAgentFor<LinearProbe, lirf::ProbeOf<World>>);
+static_assert(!lirf::WarmUpConfig<LinearConfig> && lirf::WarmUpConfig<lirf::SacConfig>);
+static_assert(std::same_as<LinearLirf::Config, lirf::BasicLirfPipelineConfig<LinearConfig, LinearConfig>>);
+static_assert(std::same_as<TinyLirf::Config, lirf::LirfPipelineConfig>);
+
+LinearLirf::Config linear_pipeline() {
+  LinearLirf::Config c;
+  c.seed = 3;
+  c.positives = 12;
+  c.negatives = 6;
+  c.vice_steps = 240;
+  c.irf_steps = 120;
+  c.lirf_steps = 240;
+  c.vice.classifier.batch_size = 32;
+  c.vice.train_every = 4;
+  c.irf_refresh.every = 10;  // a learning critic of the agent's own kind
+  c.irf_refresh.steps = 30;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("a pipeline of non-SAC agents composes runs every stage and saves and loads") {
+  TempDir dir("reward_linear");
+  const auto path = dir.path / "linear.ckpt";
+  World env;
+  LinearLirf lirf(env, linear_pipeline());
+  lirf.run(path);
+  CHECK(lirf.stages_done() == lirf::Stage::lirf);
+  CHECK(lirf.initial_task_policy().steps() == 240);
+  CHECK(lirf.stage3_probe_policy().steps() == 120);
+  CHECK(lirf.task_policy().steps() == 240);
+  CHECK(lirf.negatives().size() == 6);
+  CHECK(lirf.irf_report().episodes == 40);
+  CHECK(lirf.task_reward_stats().episodes == 30);
+  CHECK(lirf.refresh_stats().refreshes == 3);
+  CHECK(lirf.probe_policy().steps() == 3 * 30);  // the refreshed copy learned on its own
+
+  World env2;
+  LinearLirf again(env2, linear_pipeline());
+  again.load(path);
+  CHECK(again.stages_done() == lirf::Stage::lirf);
+  CHECK(learned_numbers(again.task_policy()) == learned_numbers(lirf.task_policy()));
+  CHECK(learned_numbers(again.initial_task_policy()) == learned_numbers(lirf.initial_task_policy()));
+  CHECK(learned_numbers(again.stage3_probe_policy()) == learned_numbers(lirf.stage3_probe_policy()));
+  CHECK(learned_numbers(again.probe_policy()) == learned_numbers(lirf.probe_policy()));
+  CHECK(again.positives() == lirf.positives());
+  CHECK(again.task_reward_stats().mean_d_star == lirf.task_reward_stats().mean_d_star);
+  CHECK(again.statistics() == lirf.statistics());
+
+  // Stage 4 again from the loaded stage 3 gives the same pi_T as the unbroken run.
+  World env3;
+  LinearLirf redo(env3, linear_pipeline());
+  redo.load(path, lirf::Stage::irf);
+  redo.run();
+  CHECK(learned_numbers(redo.task_policy()) == learned_numbers(lirf.task_policy()));
+
+  // Skipping the warm-up needs a Config that has one.
+  auto no_warm_up = linear_pipeline();
+  no_warm_up.irf_refresh.warm_up = false;
+  CHECK(contains(error_text([&] { LinearLirf(env, no_warm_up); }), "warm-up"));
+}
+
+TEST_CASE("pipeline statistics list the stage results that save and load write") {
+  World env;
+  TinyLirf lirf(env, tiny_pipeline());
+  CHECK(lirf.statistics().empty());
+  lirf.run_vice();
+  lirf.run_negatives();
+  lirf.run_irf();
+  const auto stats = lirf.statistics();
+  auto value = [&](const std::string& key) {
+    for (const auto& [k, v] : stats)
+      if (k == key) return v;
+    FAIL("no statistic " << key);
+    return -1.0;
+  };
+  CHECK(value("classifier/updates") == 60);
+  CHECK(value("P") == 12);
+  CHECK(value("N") == 6);
+  CHECK(value("irf/episodes") == 40);
+  CHECK(value("irf/positive_episodes") == 20);
+  for (const auto& [k, v] : stats) CHECK_MESSAGE(k.rfind("lirf/", 0) != 0, k);  // stage 4 not done
 }

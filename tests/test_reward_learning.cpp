@@ -42,7 +42,7 @@ lirf::LirfPipelineConfig toy_config(std::uint64_t seed) {
   c.vice_steps = 8'000;
   c.irf_steps = 3'000;  // 1000 probe episodes, 500 of them from P
   c.lirf_steps = 15'000;
-  c.task_sac = c.probe_sac = toy_sac();
+  c.task = c.probe = toy_sac();
   c.vice.classifier.batch_size = 128;
   c.vice.classifier.lr = 1e-3;
   c.replace_destroyed_positives = true;  // count the actionable positives consumed

@@ -6,9 +6,18 @@
 // has a free function of its own (train_vice, collect_negatives, train_irf, train_lirf).
 //
 // The template parameters are checked against the concepts, so a wrong combination fails with
-// the concept's name: the world must be an InteractiveEnvironment, the task agent an Agent on
-// the world's observations, the probe an Agent (or, for the Manual IRF baseline, a Policy) on
-// the probe's, and Vice's classifier must judge the world's frame.
+// the concept's name: the world must be an InteractiveEnvironment, the task agent a
+// PipelineAgentFor the world (an Agent that is Configurable and Checkpointable,
+// core/extension.hpp), the probe one for the probe view (or, for the Manual IRF baseline, a
+// fixed Policy there), and Vice's classifier must judge the world's frame. Sac is one such
+// agent; any other learner that meets the concepts takes its place.
+//
+// The configuration is BasicLirfPipelineConfig<TaskConfig, ProbeConfig>: the stages' settings
+// and the two agents' own configurations. It is a template over the agents' Config types
+// rather than over the agents, so that one configuration serves every pipeline whose agents
+// share those types (LirfPipelineConfig, the SAC one, serves any world and network shapes), and
+// a program can build it before it names the world. LirfPipeline<...>::Config names the exact
+// type; a fixed probe has no configuration (NoConfig).
 //
 // Determinism and resuming. Every component and every stage draws from its own stream derived
 // from cfg.seed, and nothing a stage needs lives outside what save() writes; so loading a
@@ -29,6 +38,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "lirf/core/concepts.hpp"
@@ -59,7 +69,13 @@ inline const char* stage_name(Stage s) {
   return "?";
 }
 
-struct LirfPipelineConfig {
+// The probe's configuration when the probe is a fixed policy: nothing to configure.
+struct NoConfig {
+  void validate() const {}
+};
+
+// The stages' settings, whatever the agents.
+struct LirfStageConfig {
   int positives = 100;               // |P|: actionable success examples from the user
   long vice_steps = 100'000;         // stage 1, environment steps
   ViceConfig vice;
@@ -68,15 +84,10 @@ struct LirfPipelineConfig {
   long irf_steps = 20'000;           // stage 3, probe steps (paper: about 20k for every IRF)
   bool replace_destroyed_positives = false;  // ground-truth example keeping (IRF consumption count)
   long lirf_steps = 100'000;         // stage 4, environment steps
-  TaskRewardConfig task_reward;
+  TaskRewardConfig task_reward;      // Eq. 2 and its Judge
   IrfRefreshConfig irf_refresh;      // stage 4: pi_R keeps learning on pi_T's outcomes (off: every = 0)
   LirfStart start = LirfStart::fine_tune;
-  SacConfig task_sac;                // pi_T^0 (stage 1) and, unless lirf_sac is set, pi_T (stage 4)
-  std::optional<SacConfig> lirf_sac; // stage 4's pi_T when it should learn differently from pi_T^0
-  SacConfig probe_sac;
   std::uint64_t seed = 1;
-
-  const SacConfig& stage4_sac() const { return lirf_sac ? *lirf_sac : task_sac; }
 
   void validate() const {
     const char* w = "LirfPipelineConfig";
@@ -90,11 +101,40 @@ struct LirfPipelineConfig {
     vice.validate();
     task_reward.validate();
     irf_refresh.validate();
-    task_sac.validate();
-    if (lirf_sac) lirf_sac->validate();
-    probe_sac.validate();
   }
 };
+
+// The stages' settings and the agents' own configurations: TaskConfig for pi_T^0 and pi_T,
+// ProbeConfig for pi_R.
+template <AgentConfig TaskConfig = SacConfig, AgentConfig ProbeConfig = SacConfig>
+struct BasicLirfPipelineConfig : LirfStageConfig {
+  TaskConfig task;                      // pi_T^0 (stage 1) and, unless lirf_task is set, pi_T (stage 4)
+  std::optional<TaskConfig> lirf_task;  // stage 4's pi_T when it should learn differently from pi_T^0
+  ProbeConfig probe;                    // pi_R
+
+  const TaskConfig& stage4_task() const { return lirf_task ? *lirf_task : task; }
+
+  // The same settings with another probe configuration (a fixed probe keeps none).
+  template <AgentConfig P>
+  BasicLirfPipelineConfig<TaskConfig, P> with_probe(P p) const {
+    BasicLirfPipelineConfig<TaskConfig, P> c;
+    static_cast<LirfStageConfig&>(c) = *this;
+    c.task = task;
+    c.lirf_task = lirf_task;
+    c.probe = std::move(p);
+    return c;
+  }
+
+  void validate() const {
+    LirfStageConfig::validate();
+    task.validate();
+    if (lirf_task) lirf_task->validate();
+    probe.validate();
+  }
+};
+
+// The pipeline's configuration for SAC agents (the bundled examples').
+using LirfPipelineConfig = BasicLirfPipelineConfig<>;
 
 // A stage-1 component for Env: a RewardSource that seeds positives and owns a classifier of frames.
 template <class V, class Env>
@@ -106,9 +146,15 @@ concept ViceStageFor =
       requires Checkpointable<std::remove_cvref_t<decltype(v.classifier())>>;
     };
 
-// A learner the pipeline can build from an SacConfig, train and checkpoint.
+// A learner the pipeline can build from its own Config, train and checkpoint (extension.hpp).
 template <class A, class Env>
-concept PipelineAgentFor = Agent<A, Env> && std::constructible_from<A, const SacConfig&, Rng&> && Checkpointable<A>;
+concept PipelineAgentFor = Agent<A, Env> && Configurable<A> && Checkpointable<A>;
+
+// A configuration with an off-policy warm-up, `learning_starts` steps of uniform-random actions
+// before learning (SacConfig's). IrfRefreshConfig::warm_up = false sets it to 0 for the
+// refreshed copy of pi_R; a probe whose Config has none cannot be asked to skip it.
+template <class C>
+concept WarmUpConfig = requires(C& c) { c.learning_starts = 0; };
 
 // The probe: a learner for the IRF POMDP, or a fixed Policy in the probe view (Manual IRF).
 template <class P, class Env>
@@ -135,6 +181,47 @@ T make(const Cfg& cfg, std::uint64_t seed) {
   Rng rng(seed);
   return T(cfg, rng);
 }
+template <class P>
+struct probe_config { using type = NoConfig; };
+// Visitors of LirfPipeline::visit_results. A field marked `optional` may be missing from a
+// checkpoint written before it existed; it then loads as zero.
+struct Optional {};
+inline constexpr Optional may_be_missing{};
+
+struct Saver {
+  static constexpr bool loads = false;
+  CheckpointWriter& w;
+  template <class L> void learner(const char* key, L& l) { save_learner(w, key, l); }
+  template <class S> void states(const char* key, const std::vector<S>& s) { put_states(w, key, s); }
+  template <class T> void count(const char* key, const T& v, Optional = {}) { w.put_int(key, static_cast<std::int64_t>(v)); }
+  void real(const char* key, double v) { w.put_scalar(key, v); }
+  bool present(const char*, bool here) const { return here; }
+};
+
+template <class State>
+struct Loader {
+  static constexpr bool loads = true;
+  const CheckpointReader& r;
+  template <class L> void learner(const char* key, L& l) { load_learner(r, key, l); }
+  void states(const char* key, std::vector<State>& s) { s = get_states<State>(r, key); }
+  template <class T> void count(const char* key, T& v) { v = static_cast<T>(r.get_int(key)); }
+  template <class T> void count(const char* key, T& v, Optional) { v = r.has(key) ? static_cast<T>(r.get_int(key)) : T(0); }
+  void real(const char* key, double& v) { v = r.get_scalar(key); }
+  bool present(const char* key, bool) const { return r.has(key); }
+};
+
+struct Statistics {
+  static constexpr bool loads = false;
+  std::vector<std::pair<std::string, double>> values;
+  template <class L> void learner(const char*, const L&) {}
+  template <class S> void states(const char* key, const std::vector<S>& s) { values.emplace_back(key, double(s.size())); }
+  template <class T> void count(const char* key, const T& v, Optional = {}) { values.emplace_back(key, double(v)); }
+  void real(const char* key, double v) { values.emplace_back(key, v); }
+  bool present(const char*, bool here) const { return here; }
+};
+
+template <Configurable P>
+struct probe_config<P> { using type = typename P::Config; };
 }  // namespace pipeline_detail
 
 template <InteractiveEnvironment Env, class TaskAgent = DefaultTaskSac<Env>, class ViceT = DefaultVice<Env>,
@@ -146,22 +233,35 @@ class LirfPipeline {
   using State = typename Env::State;
   using ClassifierType = std::remove_cvref_t<decltype(std::declval<const ViceT&>().classifier())>;
   static constexpr bool learned_probe = PipelineAgentFor<ProbeAgent, ProbeOf<Env>>;
+  using TaskConfig = typename TaskAgent::Config;
+  using ProbeConfig = typename pipeline_detail::probe_config<ProbeAgent>::type;
+  using Config = BasicLirfPipelineConfig<TaskConfig, ProbeConfig>;
   // Called after every training episode of every stage (progress, logging).
   using EpisodeCallback = std::function<void(Stage, const EpisodeInfo&)>;
 
-  // A learned probe is built from cfg.probe_sac; a fixed (scripted) one is passed in.
-  LirfPipeline(Env& env, const LirfPipelineConfig& cfg)
+  // A learned probe is built from cfg.probe; a fixed (scripted) one is passed in, and then any
+  // probe configuration is accepted and ignored.
+  LirfPipeline(Env& env, const Config& cfg)
     requires learned_probe
-      : LirfPipeline(env, cfg, pipeline_detail::make<ProbeAgent>(cfg.probe_sac, pipeline_detail::mix(cfg.seed, 3))) {}
-  LirfPipeline(Env& env, const LirfPipelineConfig& cfg, ProbeAgent probe)
+      : LirfPipeline(env, cfg, pipeline_detail::make<ProbeAgent>(cfg.probe, pipeline_detail::mix(cfg.seed, 3))) {}
+  LirfPipeline(Env& env, const Config& cfg, ProbeAgent probe)
       : env_(env), cfg_((cfg.validate(), cfg)),
-        task0_(pipeline_detail::make<TaskAgent>(cfg_.task_sac, pipeline_detail::mix(cfg_.seed, 1))),
+        task0_(pipeline_detail::make<TaskAgent>(cfg_.task, pipeline_detail::mix(cfg_.seed, 1))),
         vice_(pipeline_detail::make<ViceT>(cfg_.vice, pipeline_detail::mix(cfg_.seed, 2))), probe_(std::move(probe)),
-        task_(pipeline_detail::make<TaskAgent>(cfg_.stage4_sac(), pipeline_detail::mix(cfg_.seed, 4))) {
+        task_(pipeline_detail::make<TaskAgent>(cfg_.stage4_task(), pipeline_detail::mix(cfg_.seed, 4))) {
     if (cfg_.irf_refresh.enabled() && !learned_probe)
       throw Error("LirfPipeline", "irf_refresh needs a learned probe, not a fixed policy",
                   "every = " + to_text(cfg_.irf_refresh.every));
+    if constexpr (!WarmUpConfig<ProbeConfig>) {
+      if (cfg_.irf_refresh.enabled() && !cfg_.irf_refresh.warm_up)
+        throw Error("LirfPipeline", "irf_refresh.warm_up = false needs a probe Config with a warm-up (learning_starts)",
+                    "warm_up = false");
+    }
   }
+  template <AgentConfig Other>
+    requires(!learned_probe && !std::same_as<Other, ProbeConfig>)
+  LirfPipeline(Env& env, const BasicLirfPipelineConfig<TaskConfig, Other>& cfg, ProbeAgent probe)
+      : LirfPipeline(env, cfg.with_probe(ProbeConfig{}), std::move(probe)) {}
 
   Stage stages_done() const { return done_; }
   void on_episode(EpisodeCallback cb) { on_episode_ = std::move(cb); }
@@ -247,34 +347,8 @@ class LirfPipeline {
     w.put_string("lirf/kind", "lirf-pipeline-1");
     w.put_int("lirf/stages_done", static_cast<int>(done_));
     w.put_int("lirf/seed", static_cast<std::int64_t>(cfg_.seed));
-    if (done_ >= Stage::vice) {
-      save_learner(w, "task0", task0_);
-      save_learner(w, "classifier", vice_.classifier());
-      w.put_int("classifier/updates", vice_.classifier().stats().updates);
-      put_states(w, "P", p_);
-    }
-    if (done_ >= Stage::negatives) put_states(w, "N", n_);
-    if (done_ >= Stage::irf) {
-      if constexpr (Checkpointable<ProbeAgent>) save_learner(w, "probe", probe_);
-      w.put_int("irf/episodes", irf_report_.episodes);
-      w.put_int("irf/positive_episodes", irf_report_.positive_episodes);
-      w.put_int("irf/positives_replaced", irf_report_.positives_replaced);
-    }
-    if (done_ >= Stage::lirf) {
-      save_learner(w, "task", task_);
-      w.put_int("lirf/episodes", task_reward_stats_.episodes);
-      w.put_scalar("lirf/mean_d_star", task_reward_stats_.mean_d_star);
-      w.put_scalar("lirf/last_d_star", task_reward_stats_.last_d_star);
-      w.put_int("lirf/retried", task_reward_stats_.retried);
-      if constexpr (learned_probe) {
-        if (refreshed_) {
-          save_learner(w, "probe_refreshed", *refreshed_);
-          w.put_int("refresh/refreshes", refresh_stats_.refreshes);
-          w.put_int("refresh/probe_episodes", refresh_stats_.probe_episodes);
-          w.put_int("refresh/outcomes", refresh_stats_.outcomes);
-        }
-      }
-    }
+    pipeline_detail::Saver saver{w};
+    visit_results(*this, saver, done_);
     w.write(path);
   }
 
@@ -285,43 +359,24 @@ class LirfPipeline {
   void load(const std::filesystem::path& path, Stage last = Stage::lirf) {
     expect(Stage::none, "load");
     const int upto = static_cast<int>(last);
-    if (upto < 0 || upto > 4) throw Error("LirfPipeline::load(" + path.string() + ")", "last must be a Stage", to_text(upto));
+    if (upto < 0 || upto > 4)
+      throw Error("LirfPipeline::load(" + path.string() + ")", "last must be a Stage", to_text(upto));
     const CheckpointReader r(path);
     if (!r.has("lirf/kind") || r.get_string("lirf/kind") != "lirf-pipeline-1")
       throw Error("LirfPipeline::load(" + path.string() + ")", "not a LIRF pipeline checkpoint", "");
     const std::int64_t k = r.get_int("lirf/stages_done");
     if (k < 0 || k > 4) throw Error("LirfPipeline::load(" + path.string() + ")", "stages_done out of range", to_text(k));
     const auto stage = static_cast<Stage>(std::min<std::int64_t>(k, upto));
-    if (stage >= Stage::vice) {
-      load_learner(r, "task0", task0_);
-      load_learner(r, "classifier", vice_.classifier());
-      vice_.classifier().set_updates(r.get_int("classifier/updates"));
-      p_ = get_states<State>(r, "P");
-    }
-    if (stage >= Stage::negatives) n_ = get_states<State>(r, "N");
-    if (stage >= Stage::irf) {
-      if constexpr (Checkpointable<ProbeAgent>) load_learner(r, "probe", probe_);
-      irf_report_.episodes = r.get_int("irf/episodes");
-      irf_report_.positive_episodes = r.get_int("irf/positive_episodes");
-      irf_report_.positives_replaced = r.get_int("irf/positives_replaced");
-    }
-    if (stage >= Stage::lirf) {
-      load_learner(r, "task", task_);
-      task_reward_stats_.episodes = r.get_int("lirf/episodes");
-      task_reward_stats_.mean_d_star = r.get_scalar("lirf/mean_d_star");
-      task_reward_stats_.last_d_star = r.get_scalar("lirf/last_d_star");
-      task_reward_stats_.retried = r.has("lirf/retried") ? r.get_int("lirf/retried") : 0;  // older files: none
-      if constexpr (learned_probe) {
-        if (r.has("refresh/refreshes")) {
-          start_refreshed_probe();
-          load_learner(r, "probe_refreshed", *refreshed_);
-          refresh_stats_.refreshes = r.get_int("refresh/refreshes");
-          refresh_stats_.probe_episodes = r.get_int("refresh/probe_episodes");
-          refresh_stats_.outcomes = r.get_int("refresh/outcomes");
-        }
-      }
-    }
+    pipeline_detail::Loader<State> loader{r};
+    visit_results(*this, loader, stage);
     done_ = stage;
+  }
+
+  // The finished stages' counters by their checkpoint keys, and |P| and |N| (for logs).
+  std::vector<std::pair<std::string, double>> statistics() const {
+    pipeline_detail::Statistics stats;
+    visit_results(*this, stats, done_);
+    return std::move(stats.values);
   }
 
   // The verdict threshold that best separates probe_policy()'s outcomes on P from those on N
@@ -333,7 +388,7 @@ class LirfPipeline {
     return lirf::calibrate_threshold(env_, probe_policy(), vice_.classifier(), p_, n_, rng, cfg_.task_reward.judge);
   }
 
-  const LirfPipelineConfig& config() const { return cfg_; }
+  const Config& config() const { return cfg_; }
   Env& env() { return env_; }
   TaskAgent& initial_task_policy() { return task0_; }  // pi_T^0 (VICE)
   TaskAgent& task_policy() { return task_; }           // pi_T (LIRF)
@@ -359,11 +414,51 @@ class LirfPipeline {
       throw Error(std::string("LirfPipeline::") + what, std::string("needs stage '") + stage_name(before) + "' done last",
                   stage_name(done_));
   }
+  // The stage results, stage by stage, under their checkpoint keys: the one list save(), load()
+  // and statistics() visit (as Sac::visit_state lists Sac's numbers). `self` is this pipeline,
+  // const for a visitor that only reads. Keys never change: old checkpoints must still load.
+  template <class Self, class V>
+  static void visit_results(Self& self, V& v, Stage upto) {
+    if (upto >= Stage::vice) {
+      v.learner("task0", self.task0_);
+      v.learner("classifier", self.vice_.classifier());
+      std::int64_t updates = self.vice_.classifier().stats().updates;
+      v.count("classifier/updates", updates);
+      if constexpr (V::loads) self.vice_.classifier().set_updates(updates);
+      v.states("P", self.p_);
+    }
+    if (upto >= Stage::negatives) v.states("N", self.n_);
+    if (upto >= Stage::irf) {
+      if constexpr (Checkpointable<ProbeAgent>) v.learner("probe", self.probe_);
+      v.count("irf/episodes", self.irf_report_.episodes);
+      v.count("irf/positive_episodes", self.irf_report_.positive_episodes);
+      v.count("irf/positives_replaced", self.irf_report_.positives_replaced);
+    }
+    if (upto >= Stage::lirf) {
+      v.learner("task", self.task_);
+      v.count("lirf/episodes", self.task_reward_stats_.episodes);
+      v.real("lirf/mean_d_star", self.task_reward_stats_.mean_d_star);
+      v.real("lirf/last_d_star", self.task_reward_stats_.last_d_star);
+      v.count("lirf/retried", self.task_reward_stats_.retried, pipeline_detail::may_be_missing);  // older files: none
+      if constexpr (learned_probe) {
+        // Present when stage 4 refreshed a copy of pi_R.
+        if (v.present("refresh/refreshes", self.refreshed_.has_value())) {
+          if constexpr (V::loads) self.start_refreshed_probe();
+          v.learner("probe_refreshed", *self.refreshed_);
+          v.count("refresh/refreshes", self.refresh_stats_.refreshes);
+          v.count("refresh/probe_episodes", self.refresh_stats_.probe_episodes);
+          v.count("refresh/outcomes", self.refresh_stats_.outcomes);
+        }
+      }
+    }
+  }
+
   void start_refreshed_probe() {
     if constexpr (learned_probe) {
-      // A trained copy; without warm_up it skips SAC's uniform-random steps (irf_refresh.hpp).
-      SacConfig c = cfg_.probe_sac;
-      if (!cfg_.irf_refresh.warm_up) c.learning_starts = 0;
+      // A trained copy; without warm_up it skips the warm-up steps (irf_refresh.hpp).
+      ProbeConfig c = cfg_.probe;
+      if constexpr (WarmUpConfig<ProbeConfig>)
+        if (!cfg_.irf_refresh.warm_up) c.learning_starts = 0;
       refreshed_.emplace(pipeline_detail::make<ProbeAgent>(c, pipeline_detail::mix(cfg_.seed, 5)));
       copy_learner(probe_, *refreshed_);
     }
@@ -375,7 +470,7 @@ class LirfPipeline {
   }
 
   Env& env_;
-  LirfPipelineConfig cfg_;
+  Config cfg_;
   TaskAgent task0_;
   ViceT vice_;
   ProbeAgent probe_;

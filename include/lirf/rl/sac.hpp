@@ -101,6 +101,7 @@ template <int ObsDim, int ActDim,
            Critic::in_dim == ObsDim + ActDim && Critic::out_dim == 1)
 class Sac {
  public:
+  using Config = SacConfig;
   using Observation = Vec<ObsDim>;
   using Action = Vec<ActDim>;
   using ActorNet = Actor;
