@@ -1,0 +1,421 @@
+// Unit tests of include/lirf/reward/pipeline.hpp (the composed Alg. 1)
+// on the toy MiniDoor world (shared fixtures: support/reward_fixtures.hpp).
+#include "support/reward_fixtures.hpp"
+
+using namespace reward_test;
+
+// ---- compile-time contracts ------------------------------------------------------------------
+
+template <class... T>
+concept Composes = requires { typename lirf::LirfPipeline<T...>; };
+
+static_assert(lirf::InteractiveEnvironment<MiniDoor>);
+static_assert(lirf::InteractiveEnvironment<World>);
+static_assert(lirf::InteractiveEnvironment<GuardedWorld>);
+static_assert(std::same_as<lirf::FrameOf<GuardedWorld>, Vec<3>>);
+static_assert(lirf::Classifier<lirf::SuccessClassifier<TinyNet>, Vec<3>>);
+static_assert(lirf::RewardSource<TinyVice, World>);
+static_assert(!lirf::RewardSource<lirf::Vice<lirf::Mlp<4, 8, 1>>, World>);  // judges 4-d frames
+static_assert(lirf::RewardSource<lirf::GroundTruthReward, World>);
+static_assert(!lirf::RewardSource<lirf::GroundTruthReward, lirf::Pendulum>);  // no success()
+static_assert(lirf::SerializableState<MiniDoor::State> && lirf::SerializableState<Blob> &&
+              lirf::SerializableState<Pair> && !lirf::SerializableState<int>);
+static_assert(Composes<World, TinyTask, TinyVice, TinyProbe>);
+static_assert(Composes<World, TinyTask, TinyVice, lirf::testing::ConstantPolicy<Vec<4>, Vec<1>>>);  // Manual IRF
+static_assert(!Composes<lirf::Pendulum, lirf::Sac<3, 1>, lirf::Vice<lirf::Mlp<3, 8, 1>>, lirf::Sac<3, 1>>);
+static_assert(!Composes<World, lirf::Sac<3, 2>, TinyVice, TinyProbe>);           // task agent for another world
+static_assert(!Composes<World, TinyTask, lirf::Vice<lirf::Mlp<12, 8, 1>>, TinyProbe>);  // D on histories
+static_assert(!Composes<World, TinyTask, TinyVice, TinyTask>);                    // probe in the task's space
+
+TEST_CASE("pipeline stages run in order and report what they produced") {
+  World env;
+  TinyLirf lirf(env, tiny_pipeline());
+  CHECK(contains(error_text([&] { lirf.run_irf(); }), "needs stage 'negatives'"));
+  lirf.run_vice();
+  CHECK(lirf.stages_done() == lirf::Stage::vice);
+  CHECK(lirf.positives().size() == 12);
+  CHECK(lirf.initial_task_policy().steps() == 240);
+  CHECK(lirf.classifier().negatives().size() == 240);
+  CHECK(lirf.classifier().stats().updates == 60);
+  lirf.run_negatives();
+  CHECK(lirf.negatives().size() == 6);
+  lirf::Rng crng(9);
+  CHECK(contains(error_text([&] { lirf.calibrate_threshold(crng); }), "needs stage 'irf' done"));
+  lirf.run_irf();
+  // The pipeline's calibration is the free function on its pi_R, D, P and N.
+  lirf::Rng a(9), b(9);
+  const auto mine = lirf.calibrate_threshold(a);
+  const auto direct =
+      lirf::calibrate_threshold(env, lirf.probe_policy(), lirf.classifier(), lirf.positives(), lirf.negatives(), b);
+  CHECK(mine.judge.threshold == direct.judge.threshold);
+  CHECK(mine.balanced_accuracy() == direct.balanced_accuracy());
+  CHECK(mine.judge.threshold >= 0);
+  CHECK(mine.judge.threshold < 1);
+  CHECK(lirf.irf_report().episodes == 40);
+  CHECK(lirf.irf_report().positive_episodes == 20);
+  CHECK(lirf.probe_policy().steps() == 120);
+  lirf.run_lirf();
+  CHECK(lirf.stages_done() == lirf::Stage::lirf);
+  CHECK(lirf.task_reward_stats().episodes == 30);
+  CHECK(lirf.task_policy().steps() == 240);
+  CHECK(contains(error_text([&] { lirf.run_vice(); }), "needs stage 'none'"));
+}
+
+TEST_CASE("stage 4's pi T learns with lirf_task when it is set and pi T0 with task") {
+  World env;
+  auto cfg = tiny_pipeline(5);
+  {
+    TinyLirf same(env, cfg);
+    CHECK(same.task_policy().config().exploration_correlation == 0);
+  }
+  cfg.lirf_task = cfg.task;
+  cfg.lirf_task->exploration_correlation = 0.8;
+  TinyLirf lirf(env, cfg);
+  CHECK(lirf.initial_task_policy().config().exploration_correlation == 0);
+  CHECK(lirf.task_policy().config().exploration_correlation == 0.8);
+}
+
+TEST_CASE("fine tuning starts pi T from pi T0 and from scratch does not") {
+  for (auto start : {lirf::LirfStart::fine_tune, lirf::LirfStart::from_scratch}) {
+    World env;
+    auto cfg = tiny_pipeline();
+    cfg.start = start;
+    cfg.lirf_steps = 0;
+    TinyLirf lirf(env, cfg);
+    lirf.run();
+    const bool same = learned_numbers(lirf.task_policy()) == learned_numbers(lirf.initial_task_policy());
+    CHECK(same == (start == lirf::LirfStart::fine_tune));
+    CHECK(lirf.task_policy().replay().size() == 0);  // VICE's rewards are not carried over
+  }
+}
+
+TEST_CASE("learning code never calls success during VICE negatives IRF and LIRF") {
+  GuardedWorld env;
+  auto cfg = tiny_pipeline(11);
+  lirf::LirfPipeline<GuardedWorld, TinyTask, TinyVice, TinyProbe> lirf(env, cfg);
+  {
+    lirf::testing::ArmedScope armed(env.base());
+    CHECK_NOTHROW(lirf.run());
+    lirf::Rng crng(3);
+    CHECK_NOTHROW(lirf.calibrate_threshold(crng));
+  }
+  CHECK(env.base().calls() == 0);
+  CHECK(lirf.stages_done() == lirf::Stage::lirf);
+  // Nor does a stage 4 whose pi_R keeps learning on the task outcomes.
+  auto refreshed_cfg = cfg;
+  refreshed_cfg.irf_refresh.every = 2;
+  refreshed_cfg.irf_refresh.steps = 3;
+  lirf::LirfPipeline<GuardedWorld, TinyTask, TinyVice, TinyProbe> refreshed(env, refreshed_cfg);
+  {
+    lirf::testing::ArmedScope armed(env.base());
+    CHECK_NOTHROW(refreshed.run());
+  }
+  CHECK(env.base().calls() == 0);
+  CHECK(refreshed.refresh_stats().refreshes == 15);
+  // A Manual IRF pipeline never reads it either.
+  using Manual = lirf::testing::ConstantPolicy<Vec<4>, Vec<1>>;
+  lirf::LirfPipeline<GuardedWorld, TinyTask, TinyVice, Manual> manual(env, cfg, Manual{Vec<1>(0.7f)});
+  {
+    lirf::testing::ArmedScope armed(env.base());
+    CHECK_NOTHROW(manual.run());
+  }
+  CHECK(env.base().calls() == 0);
+  // The guard does catch ground truth: evaluation and the GT keeper read it.
+  lirf::Rng rng(1);
+  {
+    lirf::testing::ArmedScope armed(env.base());
+    CHECK_THROWS_AS(lirf::evaluate(env, lirf.task_policy(), 1, rng), lirf::Error);
+  }
+  lirf::evaluate(env, lirf.task_policy(), 3, rng);
+  CHECK(env.base().calls() == 4);
+}
+
+TEST_CASE("a refreshed stage 4 trains a copy of pi R and keeps stage 3's") {
+  World env;
+  auto cfg = tiny_pipeline(9);
+  cfg.irf_refresh.every = 3;
+  cfg.irf_refresh.steps = 2 * MiniDoor::Probe::horizon;
+  TinyLirf lirf(env, cfg);
+  lirf.run_vice();
+  lirf.run_negatives();
+  lirf.run_irf();
+  const auto stage3 = learned_numbers(lirf.probe_policy());
+  lirf.run_lirf();
+  CHECK(lirf.task_reward_stats().episodes == 30);
+  CHECK(lirf.refresh_stats().outcomes == 30);
+  CHECK(lirf.refresh_stats().refreshes == 10);
+  CHECK(lirf.refresh_stats().probe_episodes == 20);
+  CHECK(learned_numbers(lirf.stage3_probe_policy()) == stage3);
+  CHECK(learned_numbers(lirf.probe_policy()) != stage3);
+  CHECK(lirf.probe_policy().steps() == 10 * cfg.irf_refresh.steps);  // its own counter: a fresh replay
+  // Like any new SAC learner, the copy first takes the probe config's 50 uniform-random steps
+  // (warm_up, the default) and then updates after every stored transition; without warm_up it
+  // learns from its first step.
+  CHECK(lirf.probe_policy().stats().updates == 10 * cfg.irf_refresh.steps - cfg.probe.learning_starts);
+  {
+    World env3;
+    auto cold = cfg;
+    cold.irf_refresh.warm_up = false;
+    TinyLirf no_warm_up(env3, cold);
+    no_warm_up.run();
+    CHECK(no_warm_up.probe_policy().stats().updates == 10 * cfg.irf_refresh.steps);
+    CHECK(learned_numbers(no_warm_up.probe_policy()) != learned_numbers(lirf.probe_policy()));
+  }
+  // Without refresh, probe_policy() stays stage 3's.
+  World env2;
+  TinyLirf fixed(env2, tiny_pipeline(9));
+  fixed.run();
+  CHECK(learned_numbers(fixed.probe_policy()) == stage3);
+  CHECK(fixed.refresh_stats().refreshes == 0);
+  // A fixed (scripted) probe cannot be refreshed.
+  using Manual = lirf::testing::ConstantPolicy<Vec<4>, Vec<1>>;
+  CHECK(contains(error_text([&] { lirf::LirfPipeline<World, TinyTask, TinyVice, Manual>(env, cfg, Manual{Vec<1>(0.7f)}); }),
+                 "irf_refresh needs a learned probe"));
+}
+
+TEST_CASE("same seed gives a bit identical pipeline and another seed does not") {
+  auto run = [](std::uint64_t seed) {
+    World env;
+    auto lirf = std::make_unique<TinyLirf>(env, tiny_pipeline(seed));
+    lirf->run();
+    return std::make_tuple(learned_numbers(lirf->task_policy()), learned_numbers(lirf->probe_policy()),
+                           learned_numbers(lirf->vice().classifier()), lirf->negatives());
+  };
+  const auto a = run(21), b = run(21), c = run(22);
+  CHECK(std::get<0>(a) == std::get<0>(b));
+  CHECK(std::get<1>(a) == std::get<1>(b));
+  CHECK(std::get<2>(a) == std::get<2>(b));
+  CHECK(std::get<3>(a) == std::get<3>(b));
+  CHECK(std::get<0>(a) != std::get<0>(c));
+}
+
+TEST_CASE("a pipeline resumed from any stage checkpoint matches an uninterrupted run") {
+  TempDir dir("reward_resume");
+  World env;
+  TinyLirf full(env, tiny_pipeline(5));
+  full.run();
+  for (auto stop : {lirf::Stage::vice, lirf::Stage::negatives, lirf::Stage::irf}) {
+    const auto path = dir.path / (std::string(lirf::stage_name(stop)) + ".ckpt");
+    {
+      World env1;
+      TinyLirf first(env1, tiny_pipeline(5));
+      while (first.stages_done() != stop) {
+        switch (first.stages_done()) {
+          case lirf::Stage::none: first.run_vice(); break;
+          case lirf::Stage::vice: first.run_negatives(); break;
+          default: first.run_irf(); break;
+        }
+      }
+      first.save(path);
+    }
+    World env2;
+    TinyLirf second(env2, tiny_pipeline(5));
+    second.load(path);
+    CHECK(second.stages_done() == stop);
+    second.run(dir.path / "after.ckpt");
+    CHECK(learned_numbers(second.task_policy()) == learned_numbers(full.task_policy()));
+    CHECK(learned_numbers(second.probe_policy()) == learned_numbers(full.probe_policy()));
+    CHECK(second.positives() == full.positives());
+    CHECK(second.negatives() == full.negatives());
+    CHECK(second.irf_report().positive_episodes == full.irf_report().positive_episodes);
+  }
+  // With a refreshing stage 4 too: the refreshed pi_R starts from stage 3's networks alone.
+  {
+    auto rcfg = tiny_pipeline(5);
+    rcfg.irf_refresh.every = 2;
+    rcfg.irf_refresh.steps = 3;
+    World env4;
+    TinyLirf whole(env4, rcfg);
+    whole.run(dir.path / "refreshed.ckpt");
+    World env5;
+    TinyLirf again(env5, rcfg);
+    again.load(dir.path / "irf.ckpt");
+    again.run();
+    CHECK(learned_numbers(again.task_policy()) == learned_numbers(whole.task_policy()));
+    CHECK(learned_numbers(again.probe_policy()) == learned_numbers(whole.probe_policy()));
+    CHECK(again.refresh_stats().probe_episodes == whole.refresh_stats().probe_episodes);
+    World env6;
+    TinyLirf reloaded(env6, rcfg);
+    reloaded.load(dir.path / "refreshed.ckpt");
+    CHECK(learned_numbers(reloaded.probe_policy()) == learned_numbers(whole.probe_policy()));
+    CHECK(learned_numbers(reloaded.stage3_probe_policy()) == learned_numbers(whole.stage3_probe_policy()));
+    CHECK(reloaded.refresh_stats().refreshes == whole.refresh_stats().refreshes);
+  }
+  // load(path, last) restores no stage after `last`: stage 4 runs again, here as before.
+  {
+    World env7;
+    TinyLirf redo(env7, tiny_pipeline(5));
+    redo.load(dir.path / "after.ckpt", lirf::Stage::irf);
+    CHECK(redo.stages_done() == lirf::Stage::irf);
+    CHECK(redo.task_reward_stats().episodes == 0);
+    redo.run();
+    CHECK(learned_numbers(redo.task_policy()) == learned_numbers(full.task_policy()));
+    World env8;
+    TinyLirf early(env8, tiny_pipeline(5));
+    early.load(dir.path / "after.ckpt", lirf::Stage::vice);
+    CHECK(early.stages_done() == lirf::Stage::vice);
+    CHECK(early.negatives().empty());
+  }
+  // The final checkpoint restores everything, and a finished pipeline has nothing left to run.
+  World env3;
+  TinyLirf done(env3, tiny_pipeline(5));
+  done.load(dir.path / "after.ckpt");
+  CHECK(done.stages_done() == lirf::Stage::lirf);
+  CHECK(learned_numbers(done.task_policy()) == learned_numbers(full.task_policy()));
+  CHECK(learned_numbers(done.initial_task_policy()) == learned_numbers(full.initial_task_policy()));
+  CHECK(done.task_reward_stats().mean_d_star == full.task_reward_stats().mean_d_star);
+  done.run();
+  CHECK(learned_numbers(done.task_policy()) == learned_numbers(full.task_policy()));
+}
+
+// ---- any learner that meets the concepts ------------------------------------------------------
+
+namespace {
+
+// A deliberately simple non-SAC learner: a linear policy tanh(W o + b), Gaussian exploration,
+// and a trivial update (the bias steps along the last explored action, weighted by its reward).
+// It need not learn the door: it shows the pipeline composes with an agent of its own Config.
+struct LinearConfig {
+  double step_size = 0.01;
+  double noise = 0.3;
+  void validate() const {
+    lirf::require(step_size > 0 && std::isfinite(step_size), "LinearConfig", "step_size must be positive", step_size);
+    lirf::require(noise >= 0 && std::isfinite(noise), "LinearConfig", "noise must be >= 0", noise);
+  }
+};
+
+template <int O, int A>
+class LinearAgent {
+ public:
+  using Config = LinearConfig;
+  using Observation = Vec<O>;
+  using Action = Vec<A>;
+
+  LinearAgent(const Config& cfg, lirf::Rng& rng) : cfg_((cfg.validate(), cfg)), w_(lirf::Vector::Zero(A * (O + 1))) {
+    for (Eigen::Index i = 0; i < w_.size(); ++i) w_[i] = static_cast<Scalar>(0.1 * rng.normal());
+  }
+  Action act(const Observation& o, lirf::Rng&, bool) const {
+    const Eigen::Map<const lirf::Mat<A, O>> w(w_.data());
+    const Eigen::Map<const Vec<A>> b(w_.data() + A * O);
+    return (w * o + b).array().tanh().matrix();
+  }
+  Action collect_action(const Observation& o, lirf::Rng& rng) {
+    Action a = act(o, rng, false);
+    for (int i = 0; i < A; ++i)
+      a[i] = std::clamp(a[i] + static_cast<Scalar>(cfg_.noise * rng.normal()), Scalar(-1), Scalar(1));
+    return a;
+  }
+  void observe(const Observation&, const Action& a, Scalar r, const Observation&, bool) {
+    last_action_ = a;
+    last_reward_ = r;
+  }
+  void train_step(lirf::Rng&) {
+    Eigen::Map<Vec<A>> b(w_.data() + A * O);
+    b += static_cast<Scalar>(cfg_.step_size) * last_reward_ * last_action_;
+    b = b.cwiseMax(Scalar(-3)).cwiseMin(Scalar(3));
+    ++steps_;
+  }
+  long steps() const { return steps_; }
+
+  template <class V>
+  void visit_state(V&& v) {
+    v("w", w_);
+  }
+  template <class V>
+  void visit_optimisers(V&&) {}  // none: the update has no state of its own
+
+ private:
+  LinearConfig cfg_;
+  lirf::Vector w_;
+  Action last_action_ = Action::Zero();
+  Scalar last_reward_ = 0;
+  long steps_ = 0;
+};
+
+using LinearTask = LinearAgent<12, 2>;
+using LinearProbe = LinearAgent<4, 1>;
+using LinearLirf = lirf::LirfPipeline<World, LinearTask, TinyVice, LinearProbe>;
+static_assert(lirf::PipelineAgentFor<LinearTask, World> && lirf::PipelineAgentFor<LinearProbe, lirf::ProbeOf<World>>);
+static_assert(!lirf::WarmUpConfig<LinearConfig> && lirf::WarmUpConfig<lirf::SacConfig>);
+static_assert(std::same_as<LinearLirf::Config, lirf::BasicLirfPipelineConfig<LinearConfig, LinearConfig>>);
+static_assert(std::same_as<TinyLirf::Config, lirf::LirfPipelineConfig>);
+
+LinearLirf::Config linear_pipeline() {
+  LinearLirf::Config c;
+  c.seed = 3;
+  c.positives = 12;
+  c.negatives = 6;
+  c.vice_steps = 240;
+  c.irf_steps = 120;
+  c.lirf_steps = 240;
+  c.vice.classifier.batch_size = 32;
+  c.vice.train_every = 4;
+  c.irf_refresh.every = 10;  // a learning critic of the agent's own kind
+  c.irf_refresh.steps = 30;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("a pipeline of non-SAC agents composes runs every stage and saves and loads") {
+  TempDir dir("reward_linear");
+  const auto path = dir.path / "linear.ckpt";
+  World env;
+  LinearLirf lirf(env, linear_pipeline());
+  lirf.run(path);
+  CHECK(lirf.stages_done() == lirf::Stage::lirf);
+  CHECK(lirf.initial_task_policy().steps() == 240);
+  CHECK(lirf.stage3_probe_policy().steps() == 120);
+  CHECK(lirf.task_policy().steps() == 240);
+  CHECK(lirf.negatives().size() == 6);
+  CHECK(lirf.irf_report().episodes == 40);
+  CHECK(lirf.task_reward_stats().episodes == 30);
+  CHECK(lirf.refresh_stats().refreshes == 3);
+  CHECK(lirf.probe_policy().steps() == 3 * 30);  // the refreshed copy learned on its own
+
+  World env2;
+  LinearLirf again(env2, linear_pipeline());
+  again.load(path);
+  CHECK(again.stages_done() == lirf::Stage::lirf);
+  CHECK(learned_numbers(again.task_policy()) == learned_numbers(lirf.task_policy()));
+  CHECK(learned_numbers(again.initial_task_policy()) == learned_numbers(lirf.initial_task_policy()));
+  CHECK(learned_numbers(again.stage3_probe_policy()) == learned_numbers(lirf.stage3_probe_policy()));
+  CHECK(learned_numbers(again.probe_policy()) == learned_numbers(lirf.probe_policy()));
+  CHECK(again.positives() == lirf.positives());
+  CHECK(again.task_reward_stats().mean_d_star == lirf.task_reward_stats().mean_d_star);
+  CHECK(again.statistics() == lirf.statistics());
+
+  // Stage 4 again from the loaded stage 3 gives the same pi_T as the unbroken run.
+  World env3;
+  LinearLirf redo(env3, linear_pipeline());
+  redo.load(path, lirf::Stage::irf);
+  redo.run();
+  CHECK(learned_numbers(redo.task_policy()) == learned_numbers(lirf.task_policy()));
+
+  // Skipping the warm-up needs a Config that has one.
+  auto no_warm_up = linear_pipeline();
+  no_warm_up.irf_refresh.warm_up = false;
+  CHECK(contains(error_text([&] { LinearLirf(env, no_warm_up); }), "warm-up"));
+}
+
+TEST_CASE("pipeline statistics list the stage results that save and load write") {
+  World env;
+  TinyLirf lirf(env, tiny_pipeline());
+  CHECK(lirf.statistics().empty());
+  lirf.run_vice();
+  lirf.run_negatives();
+  lirf.run_irf();
+  const auto stats = lirf.statistics();
+  auto value = [&](const std::string& key) {
+    for (const auto& [k, v] : stats)
+      if (k == key) return v;
+    FAIL("no statistic " << key);
+    return -1.0;
+  };
+  CHECK(value("classifier/updates") == 60);
+  CHECK(value("P") == 12);
+  CHECK(value("N") == 6);
+  CHECK(value("irf/episodes") == 40);
+  CHECK(value("irf/positive_episodes") == 20);
+  for (const auto& [k, v] : stats) CHECK_MESSAGE(k.rfind("lirf/", 0) != 0, k);  // stage 4 not done
+}
