@@ -136,13 +136,14 @@ lirf::LirfPipelineConfig config(const Options& o) {
   // doors: pi_R learns not to shut them, or LIRF would learn to leave doors open for it to shut).
   c.negative_rollouts = lirf::NegativeRollouts::mixed;
   c.irf_steps = scaled(40'000, o.scale);  // 800 probe episodes
-  // Stage 4 is most of the run. Whether pi_T finds the latch turn is largely a matter of steps
-  // (README: seed 3 found it after 500k at batch 256), so it gets 800k at half SAC's batch: the
-  // whole demo then takes about 18 minutes, where 500k at 256 took 16.
+  // Stage 4 is most of the run. Whether pi_T finds the latch turn is largely a matter of steps,
+  // so it gets many of them at half SAC's batch, for about the time fewer steps at the full
+  // batch took (docs/results/door_locking.md, section "Stage 4 budget and batch").
   c.lirf_steps = scaled(800'000, o.scale);
-  // pi_T starts from scratch (fine-tuned on the plain door it lost pi_T^0's door closing on
-  // every seed measured), and a copy of pi_R keeps learning on pi_T's outcomes so that pi_T
-  // cannot settle on states the stage-3 pi_R misjudges (irf_refresh.hpp; README: measured).
+  // pi_T starts from scratch (fine-tuned, it lost pi_T^0's door closing), and a copy of pi_R
+  // keeps learning on pi_T's outcomes so that pi_T cannot settle on states the stage-3 pi_R
+  // misjudges (irf_refresh.hpp; docs/results/door_locking.md, sections "From scratch or
+  // fine-tuned" and "IRF refresh").
   c.start = o.start;
   // D* is the least D over the probe's frames unless --verdict final (the paper's D(o*)): a
   // learned pi_R sometimes pulls an unlocked door open and pushes it shut again.
@@ -156,10 +157,11 @@ lirf::LirfPipelineConfig config(const Options& o) {
   c.task.threads = c.probe.threads = o.threads;  // bit-identical results either way
   c.task.learning_starts = 1000;
   // Stage 4's SAC (c.lirf_task): pi_T^0's with a batch of 128 (--batch). Half the batch halves
-  // the update, which is most of stage 4, and with it seeds 3 and 4 found the turn at 100-250k
-  // steps, where at 256 they had not by 500k (README: measured). --correlation B or --octaves K
-  // give it AR(1) or pink-like exploration noise (SacConfig::exploration_correlation, _octaves);
-  // each taught some seeds and cost others, so the default stays SAC's noise.
+  // the update, which is most of stage 4, and seeds that had not found the turn at the full
+  // batch found it with the smaller one (docs/results/door_locking.md, section "Stage 4 budget
+  // and batch"). --correlation B or --octaves K give it AR(1) or pink-like exploration noise
+  // (SacConfig::exploration_correlation, _octaves); each taught some seeds and cost others, so
+  // the default stays SAC's noise (same document, section "Exploration noise").
   c.lirf_task = c.task;
   c.lirf_task->batch_size = o.batch;
   c.lirf_task->exploration_correlation = o.correlation;
@@ -253,8 +255,8 @@ int run(const Options& opt) {
   const auto passive = lirf::evaluate_single_frame(eval_world, lirf.classifier(), examples);
 
   // The verdict threshold calibrated on pi_R's outcomes from P and N (no ground truth;
-  // threshold.hpp): D sits near 0.5 on closed doors, so at 0.5 a quarter of locked doors read as
-  // failures.
+  // threshold.hpp): D sits near 0.5 on closed doors, so at 0.5 locked doors can read as
+  // failures (docs/results/door_locking.md, section "Calibrated threshold").
   lirf::Rng calibration_rng(opt.seed + 6666);
   const lirf::JudgeCalibration tau = lirf.calibrate_threshold(calibration_rng);
   lirf::VerifyConfig calibrated = at_half;

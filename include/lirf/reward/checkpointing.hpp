@@ -5,8 +5,9 @@
 // matrices of states. Floats are stored as their bits, so a round trip is bit-exact.
 //
 // States are serialised through the StateCodec customisation point (SerializableState,
-// core/extension.hpp). Doubles hold float and double states exactly. (lirf::Rng has no state accessors, so random
-// streams are not saved: the pipeline derives each stage's stream from its seed instead.)
+// core/extension.hpp). Doubles hold float and double states exactly. (lirf::Rng has no state
+// accessors, so random streams are not saved: the pipeline derives each stage's stream from
+// its seed instead.)
 #include <string>
 #include <type_traits>
 #include <utility>

@@ -36,8 +36,9 @@ struct IrfRefreshConfig {
   // The refreshed pi_R is a trained copy with an empty replay. With warm_up (the default), it
   // first repeats SAC's uniform-random warm-up (the probe config's learning_starts) in its
   // refresh episodes and then learns from those steps too, which costs it accuracy for a while.
-  // Off, it acts and learns as the trained pi_R from its first step: a steadier critic, yet on
-  // the bundled door pi_T learned less against it (README: measured).
+  // Off, it acts and learns as the trained pi_R from its first step: a steadier critic, which
+  // is not the default because pi_T learned less against it on the bundled door
+  // (docs/results/door_locking.md, section "IRF refresh").
   bool warm_up = true;
 
   bool enabled() const { return every > 0; }
@@ -104,8 +105,8 @@ class IrfRefresh {
 template <InteractiveEnvironment World, class ProbeAgent, class C>
 class RefreshedTaskReward {
  public:
-  RefreshedTaskReward(const C& d, ProbeAgent& pi_r, const TaskRewardConfig& cfg, IrfRefresh<World, ProbeAgent, C> refresh,
-                      Rng rng)
+  RefreshedTaskReward(const C& d, ProbeAgent& pi_r, const TaskRewardConfig& cfg,
+                      IrfRefresh<World, ProbeAgent, C> refresh, Rng rng)
       : eq2_(d, pi_r, cfg, std::move(rng)), refresh_(std::move(refresh)) {}
 
   Scalar reward(World& env, const Step<typename World::Observation>& s, int t, bool last) {

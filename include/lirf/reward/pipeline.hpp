@@ -1,7 +1,7 @@
 #pragma once
 // The whole of Alg. 1 as one type:
-//   LirfPipeline<History<MiniDoor, 4>, Sac<12, 2>, Vice<Mlp<3, 64, 64, 1>>, Sac<12, 2>> lirf(env, cfg);
-//   lirf.run("run.ckpt");   // VICE -> negatives -> IRF -> LIRF, checkpointing after each stage
+//   LirfPipeline<History<MiniDoor, 4>, Sac<12, 2>, Vice<Mlp<3, 64, 64, 1>>, Sac<4, 1>> pipeline(env, cfg);
+//   pipeline.run("run.ckpt");   // VICE -> negatives -> IRF -> LIRF, checkpointing after each stage
 // Each stage is also callable on its own (run_vice, run_negatives, run_irf, run_lirf), and each
 // has a free function of its own (train_vice, collect_negatives, train_irf, train_lirf).
 //
@@ -193,7 +193,9 @@ struct Saver {
   CheckpointWriter& w;
   template <class L> void learner(const char* key, L& l) { save_learner(w, key, l); }
   template <class S> void states(const char* key, const std::vector<S>& s) { put_states(w, key, s); }
-  template <class T> void count(const char* key, const T& v, Optional = {}) { w.put_int(key, static_cast<std::int64_t>(v)); }
+  template <class T> void count(const char* key, const T& v, Optional = {}) {
+    w.put_int(key, static_cast<std::int64_t>(v));
+  }
   void real(const char* key, double v) { w.put_scalar(key, v); }
   bool present(const char*, bool here) const { return here; }
 };
@@ -205,7 +207,9 @@ struct Loader {
   template <class L> void learner(const char* key, L& l) { load_learner(r, key, l); }
   void states(const char* key, std::vector<State>& s) { s = get_states<State>(r, key); }
   template <class T> void count(const char* key, T& v) { v = static_cast<T>(r.get_int(key)); }
-  template <class T> void count(const char* key, T& v, Optional) { v = r.has(key) ? static_cast<T>(r.get_int(key)) : T(0); }
+  template <class T> void count(const char* key, T& v, Optional) {
+    v = r.has(key) ? static_cast<T>(r.get_int(key)) : T(0);
+  }
   void real(const char* key, double& v) { v = r.get_scalar(key); }
   bool present(const char* key, bool) const { return r.has(key); }
 };
@@ -214,7 +218,9 @@ struct Statistics {
   static constexpr bool loads = false;
   std::vector<std::pair<std::string, double>> values;
   template <class L> void learner(const char*, const L&) {}
-  template <class S> void states(const char* key, const std::vector<S>& s) { values.emplace_back(key, double(s.size())); }
+  template <class S> void states(const char* key, const std::vector<S>& s) {
+    values.emplace_back(key, static_cast<double>(s.size()));
+  }
   template <class T> void count(const char* key, const T& v, Optional = {}) { values.emplace_back(key, double(v)); }
   void real(const char* key, double v) { values.emplace_back(key, v); }
   bool present(const char*, bool here) const { return here; }
@@ -365,7 +371,8 @@ class LirfPipeline {
     if (!r.has("lirf/kind") || r.get_string("lirf/kind") != "lirf-pipeline-1")
       throw Error("LirfPipeline::load(" + path.string() + ")", "not a LIRF pipeline checkpoint", "");
     const std::int64_t k = r.get_int("lirf/stages_done");
-    if (k < 0 || k > 4) throw Error("LirfPipeline::load(" + path.string() + ")", "stages_done out of range", to_text(k));
+    if (k < 0 || k > 4)
+      throw Error("LirfPipeline::load(" + path.string() + ")", "stages_done out of range", to_text(k));
     const auto stage = static_cast<Stage>(std::min<std::int64_t>(k, upto));
     pipeline_detail::Loader<State> loader{r};
     visit_results(*this, loader, stage);
@@ -411,8 +418,8 @@ class LirfPipeline {
  private:
   void expect(Stage before, const char* what) const {
     if (done_ != before)
-      throw Error(std::string("LirfPipeline::") + what, std::string("needs stage '") + stage_name(before) + "' done last",
-                  stage_name(done_));
+      throw Error(std::string("LirfPipeline::") + what,
+                  std::string("needs stage '") + stage_name(before) + "' done last", stage_name(done_));
   }
   // The stage results, stage by stage, under their checkpoint keys: the one list save(), load()
   // and statistics() visit (as Sac::visit_state lists Sac's numbers). `self` is this pipeline,

@@ -2,8 +2,10 @@
 // Stage 4 of LIRF (Alg. 1 line 4, Eq. 2): the task reward with the interactive terminal term
 //   R(o_t) = D(o_t)                 for t < T
 //   R(o_T) = D(o_T) + lambda D(o*)  at the last step,
-// where o* is the frame after running pi_R (deterministically) in the probe view from s_T
-// (TaskRewardConfig::verdict = IrfVerdict::least pays the least D over the probe's frames instead).
+// where o* is the frame after running pi_R in the probe view from s_T, judged by
+// TaskRewardConfig::judge (probe.hpp: D(o*) of pi_R's mode by default; IrfVerdict::least pays
+// the least D over the probe's frames instead). In the paper's words this is the task reward
+// with the interactive reward function's terminal term; lirf calls it TaskReward.
 // lambda = 1000 as in the paper: the terminal term must outweigh the T dense D(o_t) terms,
 // which a single-frame D would otherwise let the policy collect on aliased failures (Table 5).
 //
@@ -11,13 +13,15 @@
 // probe view (the Manual IRF baseline). At the last step the world is left as the probe left
 // it; the training loop resets it next.
 //
-// Verify-aware training (TaskRewardConfig::retries, off by default). LIRF+Verify re-performs pi_T from
-// the world as the probe left it whenever D* <= 0.5: on the door, one the probe pulled open with
-// the latch wherever the failed attempt left it. Alg. 1 trains pi_T only from reset(), so those
-// states are new to it. With retries = k, an episode whose D* the judge does not claim as a success is followed by
-// one that starts from the world as it is (the loop's resume_next, then lirf::resume), at most k
-// in a row, as Verify would run it; it is paid Eq. 2 like any other. No ground truth is read:
-// the decision is the verdict itself. (On the bundled door it did not help; README.)
+// Verify-aware training (TaskRewardConfig::retries, off by default). LIRF+Verify re-performs pi_T
+// from the world as the probe left it whenever its Judge claims no success: on the door, one the
+// probe pulled open with the latch wherever the failed attempt left it. Alg. 1 trains pi_T only
+// from reset(), so those states are new to it. With retries = k, an episode the judge does not
+// claim as a success is followed by one that starts from the world as it is (the loop's
+// resume_next, then lirf::resume), at most k in a row, as Verify would run it; it is paid Eq. 2
+// like any other. No ground truth is read: the decision is the verdict itself. It is off by
+// default because it did not help on the bundled door (docs/results/door_locking.md, section
+// "Verify-aware training").
 //
 // From scratch or fine-tuned: the reward does not care which agent it pays. The pipeline
 // (pipeline.hpp) either starts pi_T fresh or copies pi_T^0's networks, optimisers and

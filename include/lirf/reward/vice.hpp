@@ -8,9 +8,9 @@
 // positives (restore sigma in P, take frame(env)) and runs lirf::train.
 //
 // Defaults: one classifier step per 10 environment steps, batch 256. SAC makes one update per
-// step; a classifier that moves 10x slower than the critic keeps the reward the critic fits
-// nearly stationary (the replay stores rewards as paid, see the lead note in the report),
-// while still tracking the policy over a few thousand steps.
+// step; a classifier that moves ten times slower than the critic keeps the reward the critic
+// fits nearly stationary (the replay stores rewards as they were paid, not as D would pay them
+// now), while still tracking the policy over a few thousand steps.
 #include <vector>
 
 #include "lirf/core/concepts.hpp"

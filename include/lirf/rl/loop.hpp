@@ -2,7 +2,10 @@
 // The generic training loop: environment x agent x reward source. The reward source decides
 // what the agent is paid (the environment's own reward, a classifier, an interactive reward
 // function); the loop owns episodes, the horizon (a truncation, which bootstraps) and callbacks.
-// It never reads success(): ground truth belongs to evaluate().
+// It never reads success(): ground truth belongs to evaluate(). Agent and RewardSource, with
+// the reward source's optional hooks, are declared in core/extension.hpp. An episode begins as
+// a rollout's does (start_episode, rollout.hpp); the loop itself is not a rollout, because its
+// budget is counted in steps across episodes and the agent learns after every step.
 #include <concepts>
 #include <cstdint>
 
