@@ -25,7 +25,7 @@
 //   pi_T^0 (LirfStart).
 //   --threads 2 (default) or 1: threads per SAC update (SacConfig::threads); the numbers are
 //   the same either way, 1 suits two runs side by side on two cores.
-//   --retries K (default 0): Verify-aware training (LirfConfig::retries): after a failed
+//   --retries K (default 0): Verify-aware training (TaskRewardConfig::retries): after a failed
 //   verdict, up to K task episodes in a row continue from the world as it is, as Verify would.
 //   --correlation B (default 0): stage 4's pi_T explores with AR(1) noise of lag-1 correlation B
 //   within an episode (SacConfig::exploration_correlation); 0 is SAC's own.
@@ -51,7 +51,6 @@
 #include "lirf/io/parse.hpp"
 #include "lirf/io/progress.hpp"
 #include "lirf/lirf.hpp"
-#include "lirf/reward/all.hpp"
 
 namespace {
 
@@ -137,36 +136,38 @@ lirf::LirfPipelineConfig config(const Options& o) {
   // doors: pi_R learns not to shut them, or LIRF would learn to leave doors open for it to shut).
   c.negative_rollouts = lirf::NegativeRollouts::mixed;
   c.irf_steps = scaled(40'000, o.scale);  // 800 probe episodes
-  // Stage 4 is most of the run. Whether pi_T finds the latch turn is largely a matter of steps
-  // (README: seed 3 found it after 500k at batch 256), so it gets 800k at half SAC's batch: the
-  // whole demo then takes about 18 minutes, where 500k at 256 took 16.
+  // Stage 4 is most of the run. Whether pi_T finds the latch turn is largely a matter of steps,
+  // so it gets many of them at half SAC's batch, for about the time fewer steps at the full
+  // batch took (docs/results/door_locking.md, section "Stage 4 budget and batch").
   c.lirf_steps = scaled(800'000, o.scale);
-  // pi_T starts from scratch (fine-tuned on the plain door it lost pi_T^0's door closing on
-  // every seed measured), and a copy of pi_R keeps learning on pi_T's outcomes so that pi_T
-  // cannot settle on states the stage-3 pi_R misjudges (irf_refresh.hpp; README: measured).
+  // pi_T starts from scratch (fine-tuned, it lost pi_T^0's door closing), and a copy of pi_R
+  // keeps learning on pi_T's outcomes so that pi_T cannot settle on states the stage-3 pi_R
+  // misjudges (irf_refresh.hpp; docs/results/door_locking.md, sections "From scratch or
+  // fine-tuned" and "IRF refresh").
   c.start = o.start;
   // D* is the least D over the probe's frames unless --verdict final (the paper's D(o*)): a
   // learned pi_R sometimes pulls an unlocked door open and pushes it shut again.
-  c.lirf.verdict = o.verdict;
-  c.lirf.retries = o.retries;
+  c.task_reward.judge.verdict = o.verdict;
+  c.task_reward.retries = o.retries;
   c.irf_refresh.every = 10;   // task episodes between refreshes
   c.irf_refresh.steps = 100;  // two probe episodes each: 0.2 probe steps per task step
   c.irf_refresh.recent = 200;
   c.irf_refresh.warm_up = o.refresh_warm_up;
-  c.task_sac.buffer_size = std::max(c.vice_steps, c.lirf_steps);
-  c.task_sac.threads = c.probe_sac.threads = o.threads;  // bit-identical results either way
-  c.task_sac.learning_starts = 1000;
-  // Stage 4's SAC (c.lirf_sac): pi_T^0's with a batch of 128 (--batch). Half the batch halves
-  // the update, which is most of stage 4, and with it seeds 3 and 4 found the turn at 100-250k
-  // steps, where at 256 they had not by 500k (README: measured). --correlation B or --octaves K
-  // give it AR(1) or pink-like exploration noise (SacConfig::exploration_correlation, _octaves);
-  // each taught some seeds and cost others, so the default stays SAC's noise.
-  c.lirf_sac = c.task_sac;
-  c.lirf_sac->batch_size = o.batch;
-  c.lirf_sac->exploration_correlation = o.correlation;
-  c.lirf_sac->exploration_octaves = o.octaves;
-  c.probe_sac.buffer_size = c.irf_steps;
-  c.probe_sac.learning_starts = 1000;
+  c.task.buffer_size = std::max(c.vice_steps, c.lirf_steps);
+  c.task.threads = c.probe.threads = o.threads;  // bit-identical results either way
+  c.task.learning_starts = 1000;
+  // Stage 4's SAC (c.lirf_task): pi_T^0's with a batch of 128 (--batch). Half the batch halves
+  // the update, which is most of stage 4, and seeds that had not found the turn at the full
+  // batch found it with the smaller one (docs/results/door_locking.md, section "Stage 4 budget
+  // and batch"). --correlation B or --octaves K give it AR(1) or pink-like exploration noise
+  // (SacConfig::exploration_correlation, _octaves); each taught some seeds and cost others, so
+  // the default stays SAC's noise (same document, section "Exploration noise").
+  c.lirf_task = c.task;
+  c.lirf_task->batch_size = o.batch;
+  c.lirf_task->exploration_correlation = o.correlation;
+  c.lirf_task->exploration_octaves = o.octaves;
+  c.probe.buffer_size = c.irf_steps;
+  c.probe.learning_starts = 1000;
   return c;
 }
 
@@ -194,7 +195,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 template <int Frames>
 int run(const Options& opt) {
   using World = WorldOf<Frames>;
-  using Pipeline = lirf::Lirf<World>;
+  using Pipeline = lirf::LirfPipeline<World>;
   std::filesystem::create_directories(opt.out);
   const auto ckpt = opt.out / "door_locking.ckpt";
   const auto t0 = std::chrono::steady_clock::now();
@@ -241,7 +242,7 @@ int run(const Options& opt) {
       lirf::evaluate(eval_world, lirf.task_policy(), episodes, eval_rng, true, std::ref(latch));
   lirf::Rng verify_rng = eval_rng;  // the calibrated Verify below starts from the same draws
   lirf::VerifyConfig at_half;
-  at_half.verdict = cfg.lirf.verdict;
+  at_half.judge = cfg.task_reward.judge;
   const auto verify = lirf::evaluate_verify(eval_world, lirf.task_policy(), lirf.probe_policy(), lirf.classifier(),
                                             episodes, eval_rng, at_half);
   // IRF accuracy on fresh examples: new locked doors and new pi_T^0 outcomes, balanced.
@@ -249,28 +250,28 @@ int run(const Options& opt) {
   const auto fresh_negatives =
       lirf::collect_negatives(eval_world, lirf.initial_task_policy(), episodes, eval_rng, cfg.negative_rollouts);
   examples.insert(examples.end(), fresh_negatives.begin(), fresh_negatives.end());
-  const auto irf = lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, eval_rng, true,
-                                      0.5f, cfg.lirf.verdict);
+  const auto irf =
+      lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, eval_rng, cfg.task_reward.judge);
   const auto passive = lirf::evaluate_single_frame(eval_world, lirf.classifier(), examples);
 
   // The verdict threshold calibrated on pi_R's outcomes from P and N (no ground truth;
-  // threshold.hpp): D sits near 0.5 on closed doors, so at 0.5 a quarter of locked doors read as
-  // failures.
+  // threshold.hpp): D sits near 0.5 on closed doors, so at 0.5 locked doors can read as
+  // failures (docs/results/door_locking.md, section "Calibrated threshold").
   lirf::Rng calibration_rng(opt.seed + 6666);
-  const lirf::ThresholdCalibration tau = lirf.calibrate_threshold(calibration_rng);
+  const lirf::JudgeCalibration tau = lirf.calibrate_threshold(calibration_rng);
   lirf::VerifyConfig calibrated = at_half;
-  calibrated.threshold = tau.threshold;
+  calibrated.judge = tau.judge;
   const auto verify_tau = lirf::evaluate_verify(eval_world, lirf.task_policy(), lirf.probe_policy(),
                                                 lirf.classifier(), episodes, verify_rng, calibrated);
   lirf::Rng irf_tau_rng(opt.seed + 5555);
-  const auto irf_tau = lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, irf_tau_rng,
-                                          true, tau.threshold, cfg.lirf.verdict);
+  const auto irf_tau =
+      lirf::evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, irf_tau_rng, tau.judge);
 
   std::fprintf(stderr,
                "[eval] VICE %.3f  LIRF %.3f  LIRF+Verify %.3f (at %.3f: %.3f)  IRF accuracy %.3f (at %.3f: %.3f; "
                "single frame %.3f)\n",
-               vice.success_rate, plain.success_rate, verify.success_rate, tau.threshold, verify_tau.success_rate,
-               irf.accuracy, tau.threshold, irf_tau.accuracy, passive.accuracy);
+               vice.success_rate, plain.success_rate, verify.success_rate, tau.judge.threshold, verify_tau.success_rate,
+               irf.accuracy, tau.judge.threshold, irf_tau.accuracy, passive.accuracy);
 
   double gt_success = NAN;
   if (opt.gt) {
@@ -278,7 +279,7 @@ int run(const Options& opt) {
     std::fprintf(stderr, "[gt-state] training %ld steps\n", cfg.lirf_steps + cfg.vice_steps);
     lirf::Rng gt_rng(opt.seed + 99);
     World gt_world;
-    lirf::DefaultTaskSac<World> gt_agent(cfg.stage4_sac(), gt_rng);  // LIRF's pi_T's SAC
+    lirf::DefaultTaskSac<World> gt_agent(cfg.stage4_task(), gt_rng);  // LIRF's pi_T's SAC
     lirf::GroundTruthReward gt_reward;
     lirf::Progress gt_progress("gt-state", cfg.lirf_steps + cfg.vice_steps);
     lirf::train(gt_world, gt_agent, gt_reward, cfg.lirf_steps + cfg.vice_steps, gt_rng,
@@ -292,8 +293,8 @@ int run(const Options& opt) {
   lirf::IrfEvaluation irf3;
   if (refreshed) {
     lirf::Rng irf3_rng(opt.seed + 8888);
-    irf3 = lirf::evaluate_irf(eval_world, lirf.stage3_probe_policy(), lirf.classifier(), examples, irf3_rng, true,
-                              0.5f, cfg.lirf.verdict);
+    irf3 = lirf::evaluate_irf(eval_world, lirf.stage3_probe_policy(), lirf.classifier(), examples, irf3_rng,
+                              cfg.task_reward.judge);
   }
 
   const double total_seconds = seconds_since(t0);
@@ -304,7 +305,7 @@ int run(const Options& opt) {
                 "| VICE | %.3f |\n| LIRF | %.3f |\n| LIRF+Verify | %.3f (mean %.2f iterations, false claims %.2f) |\n"
                 "| LIRF+Verify, calibrated D(o*) > %.3f | %.3f (mean %.2f iterations, false claims %.2f) |\n",
                 vice.success_rate, plain.success_rate, verify.success_rate, verify.mean_iterations,
-                verify.false_claim_rate, tau.threshold, verify_tau.success_rate, verify_tau.mean_iterations,
+                verify.false_claim_rate, tau.judge.threshold, verify_tau.success_rate, verify_tau.mean_iterations,
                 verify_tau.false_claim_rate);
   table += line;
   // The paper's Fig. 6: success had the budget been k perform-verify iterations.
@@ -338,7 +339,7 @@ int run(const Options& opt) {
   std::snprintf(line, sizeof line,
                 "| IRF at the calibrated threshold %.3f | accuracy %.3f (positives %.3f, negatives %.3f); "
                 "on P and N, where it was chosen: %.3f of P above, %.3f of N at or below |\n",
-                tau.threshold, irf_tau.accuracy, irf_tau.positive_accuracy, irf_tau.negative_accuracy,
+                tau.judge.threshold, irf_tau.accuracy, irf_tau.positive_accuracy, irf_tau.negative_accuracy,
                 tau.positive_rate, tau.negative_rate);
   table += line;
   if (refreshed) {
@@ -360,7 +361,7 @@ int run(const Options& opt) {
   std::printf(
       "door_locking vice=%.3f lirf=%.3f lirf_verify=%.3f irf_accuracy=%.3f gt_state=%.3f threshold=%.3f "
       "lirf_verify_calibrated=%.3f irf_accuracy_calibrated=%.3f seconds=%.0f\n",
-      vice.success_rate, plain.success_rate, verify.success_rate, irf.accuracy, gt_success, tau.threshold,
+      vice.success_rate, plain.success_rate, verify.success_rate, irf.accuracy, gt_success, tau.judge.threshold,
       verify_tau.success_rate, irf_tau.accuracy, total_seconds);
   return 0;
 }

@@ -18,7 +18,6 @@
 #include "lirf/io/parse.hpp"
 #include "lirf/io/progress.hpp"
 #include "lirf/lirf.hpp"
-#include "lirf/reward/all.hpp"
 
 namespace {
 
@@ -59,22 +58,22 @@ int main(int argc, char** argv) try {
   lirf::LirfPipelineConfig cfg;
   cfg.seed = seed;
   cfg.positives = 110;
-  cfg.task_sac.buffer_size = steps;
-  cfg.task_sac.learning_starts = 1000;
-  cfg.task_sac.threads = 2;  // bit-identical to one thread, faster on two cores
+  cfg.task.buffer_size = steps;
+  cfg.task.learning_starts = 1000;
+  cfg.task.threads = 2;  // bit-identical to one thread, faster on two cores
   World stage1_world;
-  lirf::Lirf<World> stages(stage1_world, cfg);
+  lirf::LirfPipeline<World> stages(stage1_world, cfg);
   stages.load(ckpt, lirf::Stage::vice);
   std::fprintf(stderr, "D from %s (seed %llu)\n", ckpt.c_str(), static_cast<unsigned long long>(seed));
 
   // Stage 4 with the scripted probe: the Manual IRF baseline.
   World world;
   lirf::Rng rng(seed + 200);
-  lirf::DefaultTaskSac<World> pi_t(cfg.task_sac, rng);
+  lirf::DefaultTaskSac<World> pi_t(cfg.task, rng);
   ManualProbe probe;
   lirf::Progress progress("manual-irf lirf", steps);
   double recent = 0;
-  const auto stats = lirf::train_lirf(world, pi_t, stages.classifier(), probe, cfg.lirf, steps, rng,
+  const auto stats = lirf::train_lirf(world, pi_t, stages.classifier(), probe, cfg.task_reward, steps, rng,
                                       [&](const lirf::EpisodeInfo& e) {
                                         recent = e.episode == 1 ? e.ret : 0.9 * recent + 0.1 * e.ret;
                                         progress.update(e.step, {{"return", recent}});

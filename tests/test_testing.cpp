@@ -1,72 +1,58 @@
-#include <doctest/doctest.h>
+// Unit tests of include/lirf/testing.hpp (the toy world and the test helpers)
+// on the toy MiniDoor world (shared fixtures: support/reward_fixtures.hpp).
+#include "support/reward_fixtures.hpp"
 
-#include "lirf/core/concepts.hpp"
-#include "lirf/core/history.hpp"
-#include "lirf/testing.hpp"
+using namespace reward_test;
 
-namespace {
-
-using lirf::testing::MiniDoor;
-using lirf::testing::SuccessGuard;
-
-// MiniDoor with a hand-over of its own: resume() swings the slider fully open, which observe()
-// on the world as it is would not show. Counts its calls.
-struct ReopeningDoor : MiniDoor {
-  int resumes = 0;
-  Observation resume(lirf::Rng&) {
-    ++resumes;
-    State s = state();
-    s[0] = 1.0;
-    return restore(s);
-  }
-};
-
-const MiniDoor::State shut_and_locked(0.0, 0.0);
-
-template <class E>
-concept HasResume = requires(E& e, lirf::Rng& rng) { e.resume(rng); };
-
-}  // namespace
-
-static_assert(lirf::InteractiveEnvironment<SuccessGuard<ReopeningDoor>>);
-// The guard offers resume() exactly when the world does, so lirf::resume takes the same branch.
-static_assert(HasResume<SuccessGuard<ReopeningDoor>>);
-static_assert(!HasResume<SuccessGuard<MiniDoor>>);
-
-TEST_CASE("SuccessGuard forwards resume to a world that has one") {
-  lirf::Rng rng(1);
-  SuccessGuard<ReopeningDoor> guard;
-  guard.restore(shut_and_locked);
-  const auto o = lirf::resume(guard, rng);
-  CHECK(guard.base().resumes == 1);
-  CHECK(o[0] == 1);  // the world's own hand-over, not observe() of the shut door
-  CHECK(o == guard.observe());
-  CHECK(guard.calls() == 0);  // resuming reads no ground truth
+TEST_CASE("MiniDoor aliases the latch modulo 90 degrees and only a locked door holds") {
+  MiniDoor a, b;
+  a.restore(MiniDoor::State(0, 5 * deg));
+  b.restore(MiniDoor::State(0, 95 * deg));
+  CHECK((a.observe() - b.observe()).norm() < 1e-6f);
+  CHECK(a.success());
+  CHECK_FALSE(b.success());
+  // The probe's pull opens the unlocked door and not the locked one.
+  auto pa = a.probe();
+  auto pb = b.probe();
+  pa.step(Vec<1>(0.7f));
+  pb.step(Vec<1>(0.7f));
+  CHECK(a.state()[0] == 0.0);
+  CHECK(b.state()[0] == doctest::Approx(0.3));
+  CHECK(a.success());
+  // A yank rattles a locked latch loose, 15 degrees per step.
+  for (int i = 0; i < 3; ++i) pa.step(Vec<1>(1.0f));
+  CHECK_FALSE(a.success());
+  CHECK(a.state()[1] == doctest::Approx(50 * deg));
+  // The task turns 30 degrees per step and locks from the starting alias in three turns.
+  MiniDoor w;
+  w.restore(MiniDoor::State(0.5, 90 * deg));
+  for (int i = 0; i < 3; ++i) w.step(Vec<2>(1.0f, -1.0f));
+  CHECK(w.success());
+  CHECK_THROWS_AS(w.restore(MiniDoor::State(2.0, 0)), lirf::Error);
 }
 
-TEST_CASE("a history over the guard resumes as it does over the bare world") {
-  lirf::Rng rng_bare(2), rng_guarded(2);
-  lirf::History<ReopeningDoor, 2> bare;
-  lirf::History<SuccessGuard<ReopeningDoor>, 2> guarded;
-  bare.restore(shut_and_locked);
-  guarded.restore(shut_and_locked);
-  const auto step = MiniDoor::Action(0.5f, 0.0f);
-  bare.step(step);
-  guarded.step(step);
-  const auto expected = bare.resume(rng_bare);
+TEST_CASE("SuccessGuard throws while armed and counts every call") {
+  GuardedWorld env;
+  env.restore(MiniDoor::State(0, 0));
+  CHECK(env.success());
   {
-    lirf::testing::ArmedScope armed(guarded.base());
-    CHECK(guarded.resume(rng_guarded) == expected);
+    lirf::testing::ArmedScope armed(env.base());
+    CHECK_THROWS_WITH_AS(env.success(), doctest::Contains("ground truth"), lirf::Error);
   }
-  CHECK(guarded.base().base().resumes == 1);
+  CHECK(env.success());
+  CHECK(env.base().calls() == 3);
 }
 
-TEST_CASE("SuccessGuard over a world without resume falls back to observe as the world does") {
+TEST_CASE("check_success_rate reports the measured rate against the requirement") {
   lirf::Rng rng(3);
-  SuccessGuard<MiniDoor> guard;
-  MiniDoor bare;
-  guard.restore(shut_and_locked);
-  bare.restore(shut_and_locked);
-  CHECK(lirf::resume(guard, rng) == lirf::resume(bare, rng));
-  CHECK(lirf::resume(guard, rng) == guard.observe());
+  MiniDoor env;
+  auto push_only = lirf::testing::ConstantPolicy<Vec<3>, Vec<2>>{Vec<2>(1, 0)};
+  auto expert = lirf::testing::scripted<Vec<3>, Vec<2>>([&](const Vec<3>&, lirf::Rng&) { return env.expert_action(); });
+  const auto fail = lirf::testing::check_success_rate(env, push_only, 20, 0.5, rng);
+  const auto pass = lirf::testing::check_success_rate(env, expert, 20, 0.9, rng);
+  CHECK_FALSE(fail.passed);
+  CHECK(fail.rate == 0.0);
+  CHECK(contains(fail.message, "success rate 0 over 20 episodes (required >= 0.5)"));
+  CHECK(pass.passed);
+  CHECK(pass.rate == 1.0);
 }

@@ -7,25 +7,23 @@
 // Rollouts sample from the policy by default: the IRF must learn to reject what the task
 // policy produces while it trains, and that is a stochastic policy. `mode` rolls out its mean
 // action (what it does when deployed); `mixed` alternates the two, so that N holds both kinds
-// of outcome. On the door, VICE's mode closes every door while its samples leave most open: a
-// probe trained on only one kind misjudges the other, and LIRF then learns to produce it.
+// of outcome. On the door, VICE's mode and its samples leave the door in different states: a
+// probe trained on only one kind misjudges the other, and LIRF then learns to produce it
+// (docs/results/door_locking.md, section "Negatives").
 #include <vector>
 
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
+#include "lirf/rl/rollout.hpp"
 
 namespace lirf {
 
 template <ActionableEnvironment Env, class P>
   requires PolicyFor<P, Env>
 typename Env::State rollout_final_state(Env& env, P& policy, Rng& rng, bool deterministic = false) {
-  if constexpr (requires { policy.begin_episode(); }) policy.begin_episode();
-  auto obs = env.reset(rng);
-  for (int t = 0; t < Env::horizon; ++t) {
-    const auto s = env.step(policy.act(obs, rng, deterministic));
-    obs = s.observation;
-    if (s.terminal) break;
-  }
+  RolloutOptions opt;
+  opt.deterministic = deterministic;
+  rollout(env, policy, rng, opt);
   return env.state();
 }
 
