@@ -1,0 +1,569 @@
+#pragma once
+// WeightedBlocks: the paper's weighted block stacking task (appendix "Environment Details"),
+// with primitives in Bullet instead of a Fetch in MuJoCo.
+//
+// Three visually identical 5 cm cubes lie in a walled tray; one of them weighs 1.0 kg, the other
+// two 0.1 kg. The task is a standing tower of three with the heavy block at the bottom. The task
+// robot acts through a pick-and-place primitive (4-D: pick x, y; place x, y); a block's weight
+// becomes known once it has been picked ("hefting"). The IRF robot acts through a poking
+// primitive (3-D: height, direction, magnitude) that delivers a bounded impulse: a heavy-on-top
+// tower topples when its light base is poked, a heavy-at-bottom one does not (DESIGN.md).
+//
+// Observation (12): per block (x, y, z, weight feature), contiguous per block, in an order drawn
+// afresh at every reset so that a block's identity is not given by its slot. Positions are in
+// workspace units (metres / 0.22), the same units as the pick and place actions, so that the
+// (x, y) of a slot picks that block. The weight feature is -1 until the block has been picked,
+// then 1 if it is the heavy one, 0 otherwise.
+//
+// Every primitive starts from a Bullet world freshly built from state(): a state holds the whole
+// physical instance, and restore(s) followed by the same actions replays bit for bit.
+#include <btBulletDynamicsCommon.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <numbers>
+#include <optional>
+
+#include "lirf/core/concepts.hpp"
+#include "lirf/core/error.hpp"
+#include "lirf/core/random.hpp"
+#include "lirf/core/types.hpp"
+#include "lirf/envs/bullet/primitives.hpp"
+#include "lirf/envs/bullet/world.hpp"
+
+namespace lirf::envs {
+
+class WeightedBlocks {
+ public:
+  static constexpr int num_blocks = 3;
+  using Observation = Vec<4 * num_blocks>;
+  using Action = Vec<4>;  // pick x, pick y, place x, place y; workspace units
+  // Two placements build a tower; the rest leaves room to heft first and to rebuild.
+  static constexpr int horizon = 6;
+
+  // ---- the physical set-up ----------------------------------------------------------------
+  static constexpr double half = 0.025;  // half edge of a cube (m)
+  static constexpr double light_mass = 0.1, heavy_mass = 1.0;  // kg
+  static constexpr double friction = 0.6;  // between any two surfaces
+  static constexpr double tray = 0.25;     // inner half-size of the walled tray (m)
+  static constexpr double workspace = 0.22;  // one action / observation unit (m)
+  static constexpr double start_range = 0.15, start_separation = 0.08;  // reset layout (m)
+  static constexpr double dt = 1.0 / 240.0;
+  // A primitive simulates until every block has been still for `quiet_steps`, between
+  // `min_settle` and `max_settle` physics steps (0.25 s and 2 s).
+  static constexpr int min_settle = 60, max_settle = 480, quiet_steps = 12;
+  static constexpr double rest_speed = 0.01, rest_spin = 0.1;  // m/s, rad/s
+  // Picking takes the topmost block whose centre lies within `pick_tolerance` of the point.
+  static constexpr double pick_tolerance = 0.035;
+  // Poking: height range of the poker, and the largest impulse it delivers.
+  static constexpr double poke_low = 0.005, poke_high = 0.145;  // m
+  static constexpr double max_impulse = 1.0;                     // N s
+
+  using BodyState = bullet::BodyState;  // pose (basis, origin) and velocities of one block
+  struct State {
+    std::array<BodyState, num_blocks> blocks{};  // by block identity
+    int heavy = 0;                              // which block is heavy (hidden)
+    std::array<bool, num_blocks> revealed{};    // has the block been picked (weight known)?
+    std::array<int, num_blocks> order{0, 1, 2};  // observation slot k shows blocks[order[k]]
+    bool operator==(const State&) const = default;
+
+    // Flat form for checkpoints (lirf's StateCodec picks these up).
+    static constexpr Eigen::Index flat_size = num_blocks * (bullet::body_state_size + 2) + 1;
+    Eigen::VectorXd to_vector() const {
+      bullet::FlatWriter w;
+      w.put(blocks[0]); w.put(blocks[1]); w.put(blocks[2]);
+      w.put(heavy); w.put(revealed); w.put(order);
+      return w.finish();
+    }
+    static State from_vector(const Eigen::VectorXd& v) {
+      bullet::FlatReader r(v, "WeightedBlocks::State::from_vector", flat_size);
+      State s;
+      r.get(s.blocks[0]); r.get(s.blocks[1]); r.get(s.blocks[2]);
+      r.get(s.heavy); r.get(s.revealed); r.get(s.order);
+      std::array<int, num_blocks> sorted = s.order;
+      std::sort(sorted.begin(), sorted.end());
+      if (s.heavy < 0 || s.heavy >= num_blocks || sorted != std::array<int, num_blocks>{0, 1, 2})
+        throw Error("WeightedBlocks::State::from_vector", "heavy must name a block and order be a permutation",
+                    to_text(s.heavy));
+      return s;
+    }
+  };
+
+  // ---- the IRF's view: the same world, poked ----------------------------------------------
+  // Its observation is the task observation, so the task's success classifier judges it.
+  class Probe {
+   public:
+    using Observation = WeightedBlocks::Observation;
+    using Action = Vec<3>;  // poke height, direction, magnitude
+    // Two pokes: enough to poke and look; the scripted probe pokes once and then waits.
+    static constexpr int horizon = 2;
+
+    explicit Probe(WeightedBlocks& world) : world_(&world) {}
+    // The poker holds no state between pokes: there is no robot to move back, and the blocks
+    // stay as they are.
+    Observation reset(Rng&) { return world_->observe(); }
+    Step<Observation> step(const Action& a) { return world_->poke(a); }
+    Observation observe() const { return world_->observe(); }
+    WeightedBlocks& world() const { return *world_; }
+
+   private:
+    WeightedBlocks* world_;
+  };
+
+  WeightedBlocks()
+      : shapes_(std::make_unique<Shapes>()),
+        config_(std::make_unique<btDefaultCollisionConfiguration>()) {
+    State s;  // a valid world before the first reset: three blocks in a row
+    for (int b = 0; b < num_blocks; ++b) s.blocks[b] = upright(0.1 * (b - 1), 0, half, 0);
+    build(s);
+  }
+
+  // A fresh layout: random non-overlapping positions and yaws, a random heavy block, nothing
+  // hefted, a fresh slot order.
+  Observation reset(Rng& rng) {
+    State s;
+    s.heavy = static_cast<int>(rng.index(num_blocks));
+    s.order = random_order(rng);
+    for (int b = 0; b < num_blocks; ++b) {
+      double x, y;
+      bool clear;
+      do {  // rejection sampling: at most a handful of draws at this density
+        x = rng.uniform(-start_range, start_range);
+        y = rng.uniform(-start_range, start_range);
+        clear = true;
+        for (int o = 0; o < b; ++o)
+          clear = clear && std::hypot(x - s.blocks[o].origin[0], y - s.blocks[o].origin[1]) >=
+                               start_separation;
+      } while (!clear);
+      s.blocks[b] = upright(x, y, half, rng.uniform(-std::numbers::pi / 4, std::numbers::pi / 4));
+    }
+    build(s);
+    return observe();
+  }
+
+  // Pick-and-place: take the topmost block near the pick point, put it down at the place point
+  // on whatever is highest there (a block or the table), release, let the world settle.
+  Step<Observation> step(const Action& action) {
+    const Action a = clip_action<4>(action, "WeightedBlocks::step",
+                                    {"pick x", "pick y", "place x", "place y"});
+    State s = state();
+    const int b = topmost_at(s, a[0] * workspace, a[1] * workspace, pick_tolerance, -1);
+    if (b >= 0) {  // picking nothing is a no-op
+      s.revealed[b] = true;  // hefting reveals the weight
+      const double x = a[2] * workspace, y = a[3] * workspace;
+      const double gap = 0.002;  // released just above its support
+      s.blocks[b] = upright(x, y, support_top(s, x, y, b) + half + gap, yaw_of(s.blocks[b]));
+      build(s);
+      settle();
+    }
+    return {observe(), reward(), false};
+  }
+
+  Observation observe() const {
+    Observation o;
+    for (int k = 0; k < num_blocks; ++k) {
+      const int b = state_.order[k];
+      const auto& p = state_.blocks[b].origin;
+      o.segment<4>(4 * k) << Scalar(p[0] / workspace), Scalar(p[1] / workspace),
+          Scalar(p[2] / workspace), weight_feature(state_, b);
+    }
+    return o;
+  }
+
+  // Between primitives the world is at rest and state_ is its exact record: captured once
+  // after settling, or what was restored.
+  State state() const { return state_; }
+
+  Observation restore(const State& s) {
+    validate(s);
+    build(s);
+    return observe();
+  }
+
+  // Ground truth: a standing tower of three with the heavy block at the bottom.
+  bool success() const { return success(state()); }
+  static bool success(const State& s) {
+    const auto t = tower(s);
+    return t && (*t)[0] == s.heavy;
+  }
+  // A standing tower of three in any order (what a poke can topple).
+  bool standing() const { return tower(state()).has_value(); }
+
+  // The user's actionable positive example: a heavy-at-bottom tower.
+  State sample_success(Rng& rng) const { return sample_tower(rng, 0); }
+
+  // A freshly stacked tower with the heavy block at `heavy_level` (0 = bottom), anywhere in the
+  // tray, each block a few millimetres off the axis and at a random yaw. Weight features are
+  // those of a tower the robot built itself: the upper two blocks have been picked, the base
+  // block only half of the time.
+  State sample_tower(Rng& rng, int heavy_level) const {
+    require(heavy_level >= 0 && heavy_level < num_blocks, "WeightedBlocks::sample_tower",
+            "heavy_level must be 0, 1 or 2", heavy_level);
+    State s;
+    s.heavy = static_cast<int>(rng.index(num_blocks));
+    s.order = random_order(rng);
+    std::array<int, num_blocks> levels{};  // levels[l] = block at level l
+    const int first_light = (s.heavy + 1 + static_cast<int>(rng.index(2))) % num_blocks;
+    const int second_light = num_blocks - s.heavy - first_light;
+    for (int l = 0, k = 0; l < num_blocks; ++l)
+      levels[l] = l == heavy_level ? s.heavy : (k++ == 0 ? first_light : second_light);
+    const double x0 = rng.uniform(-0.12, 0.12), y0 = rng.uniform(-0.12, 0.12);
+    const double jitter = 0.004;
+    for (int l = 0; l < num_blocks; ++l) {
+      const int b = levels[l];
+      const double x = x0 + (l ? rng.uniform(-jitter, jitter) : 0.0);
+      const double y = y0 + (l ? rng.uniform(-jitter, jitter) : 0.0);
+      s.blocks[b] = upright(x, y, half + 2 * half * l,
+                            rng.uniform(-std::numbers::pi / 4, std::numbers::pi / 4));
+      s.revealed[b] = l > 0 || rng.bernoulli(0.5);
+    }
+    return s;
+  }
+
+  Probe probe() { return Probe(*this); }
+
+  // The probe action that pokes at `height` (m) towards `angle` (rad, about z) with `impulse`
+  // (N s): the inverse of the poke primitive's action mapping.
+  static Probe::Action poke_action(double height, double angle, double impulse) {
+    const auto unit = [](double v, double lo, double hi) { return Scalar(2 * (v - lo) / (hi - lo) - 1); };
+    return {unit(height, poke_low, poke_high), Scalar(angle / std::numbers::pi),
+            unit(impulse, 0.0, max_impulse)};
+  }
+
+  // ---- geometry on states (used by the world, its tests and its expert) ----------------------
+  // Height of a block's top surface (its half extent along world z above the centre).
+  static double top_of(const BodyState& b) {
+    const auto& r = b.basis;  // row-major: the last row says how each body axis points up
+    return b.origin[2] + half * (std::abs(r[6]) + std::abs(r[7]) + std::abs(r[8]));
+  }
+  static double distance_xy(const BodyState& b, double x, double y) {
+    return std::hypot(b.origin[0] - x, b.origin[1] - y);
+  }
+  // The highest block (other than `skip`) whose centre is within `tolerance` of (x, y), or -1.
+  static int topmost_at(const State& s, double x, double y, double tolerance, int skip) {
+    int best = -1;
+    for (int b = 0; b < num_blocks; ++b)
+      if (b != skip && distance_xy(s.blocks[b], x, y) < tolerance &&
+          (best < 0 || s.blocks[b].origin[2] > s.blocks[best].origin[2]))
+        best = b;
+    return best;
+  }
+  // The bottom-to-top block indices if the blocks form a standing tower of three.
+  static std::optional<std::array<int, num_blocks>> tower(const State& s) {
+    std::array<int, num_blocks> t{0, 1, 2};
+    std::sort(t.begin(), t.end(), [&](int a, int b) {
+      return s.blocks[a].origin[2] < s.blocks[b].origin[2];
+    });
+    const double tol = 0.01;  // a cube lying askew is off by far more
+    if (std::abs(s.blocks[t[0]].origin[2] - half) > tol) return std::nullopt;
+    for (int l = 1; l < num_blocks; ++l) {
+      const BodyState &lo = s.blocks[t[l - 1]], &up = s.blocks[t[l]];
+      if (std::abs(up.origin[2] - lo.origin[2] - 2 * half) > tol) return std::nullopt;
+      if (distance_xy(up, lo.origin[0], lo.origin[1]) > half) return std::nullopt;
+    }
+    return t;
+  }
+  static Scalar weight_feature(const State& s, int b) {
+    return s.revealed[b] ? Scalar(b == s.heavy ? 1 : 0) : Scalar(-1);
+  }
+
+ private:
+  // Collision shapes never change: made once per world object and shared by every rebuild.
+  struct Shapes {
+    btBoxShape cube{btVector3(half, half, half)};
+    btStaticPlaneShape ground{btVector3(0, 0, 1), 0};
+    btBoxShape wall_x{btVector3(0.01, tray + 0.02, 0.1)};  // walls at x = +-(tray + 0.01)
+    btBoxShape wall_y{btVector3(tray + 0.02, 0.01, 0.1)};
+    btVector3 cube_inertia[2];
+    Shapes() {
+      cube.calculateLocalInertia(light_mass, cube_inertia[0]);
+      cube.calculateLocalInertia(heavy_mass, cube_inertia[1]);
+    }
+  };
+
+  // One Bullet world. Members are declared so that the world is destroyed before the bodies
+  // and the bodies before the dispatcher, broadphase and solver it points at.
+  struct Physics {
+    btCollisionDispatcher dispatcher;
+    btDbvtBroadphase broadphase;
+    btSequentialImpulseConstraintSolver solver;
+    std::array<std::optional<btRigidBody>, 5> statics;
+    std::array<std::optional<btRigidBody>, num_blocks> blocks;
+    btDiscreteDynamicsWorld world;
+
+    Physics(Shapes& shapes, btDefaultCollisionConfiguration* config, const State& s)
+        : dispatcher(config), world(&dispatcher, &broadphase, &solver, config) {
+      world.setGravity(btVector3(0, 0, btScalar(-9.81)));
+      // Bullet multiplies the two bodies' coefficients: sqrt(0.6) each gives 0.6 per contact.
+      const btScalar mu = btScalar(std::sqrt(friction));
+      const auto add_static = [&](int i, btCollisionShape* shape, btVector3 at) {
+        btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, shape);
+        info.m_startWorldTransform.setOrigin(at);
+        info.m_friction = mu;
+        info.m_restitution = 0;
+        statics[i].emplace(info);
+        world.addRigidBody(&*statics[i], btBroadphaseProxy::StaticFilter,
+                           btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
+      };
+      const btScalar w = btScalar(tray + 0.01);
+      add_static(0, &shapes.ground, btVector3(0, 0, 0));
+      add_static(1, &shapes.wall_x, btVector3(w, 0, 0.1f));
+      add_static(2, &shapes.wall_x, btVector3(-w, 0, 0.1f));
+      add_static(3, &shapes.wall_y, btVector3(0, w, 0.1f));
+      add_static(4, &shapes.wall_y, btVector3(0, -w, 0.1f));
+      for (int b = 0; b < num_blocks; ++b) {
+        const bool heavy = b == s.heavy;
+        btRigidBody::btRigidBodyConstructionInfo info(
+            btScalar(heavy ? heavy_mass : light_mass), nullptr, &shapes.cube,
+            shapes.cube_inertia[heavy ? 1 : 0]);
+        info.m_friction = mu;
+        info.m_restitution = 0;
+        blocks[b].emplace(info);
+        bullet::apply(*blocks[b], s.blocks[b]);
+        // We decide when the world is at rest; Bullet's sleeping would be hidden state.
+        blocks[b]->setActivationState(DISABLE_DEACTIVATION);
+        world.addRigidBody(&*blocks[b], btBroadphaseProxy::DefaultFilter,
+                           btBroadphaseProxy::AllFilter);
+      }
+    }
+  };
+
+  void build(const State& s) {
+    physics_.reset();  // the old world goes first: the pools of config_ are then empty
+    state_ = s;
+    physics_ = std::make_unique<Physics>(*shapes_, config_.get(), s);
+  }
+
+  Scalar reward() const { return success() ? Scalar(1) : Scalar(0); }
+
+  bool at_rest() const {
+    for (const auto& b : physics_->blocks)
+      if (b->getLinearVelocity().length2() > rest_speed * rest_speed ||
+          b->getAngularVelocity().length2() > rest_spin * rest_spin)
+        return false;
+    return true;
+  }
+
+  // Simulates until the blocks are still (or the time is up); returns the physics steps taken.
+  int settle() {
+    int quiet = 0, n = 0;
+    while (n < max_settle) {
+      physics_->world.stepSimulation(btScalar(dt), 0, btScalar(dt));
+      ++n;
+      quiet = at_rest() ? quiet + 1 : 0;
+      if (n >= min_settle && quiet >= quiet_steps) break;
+    }
+    for (int b = 0; b < num_blocks; ++b) state_.blocks[b] = bullet::capture(*physics_->blocks[b]);
+    physics_steps_ += n;
+    return n;
+  }
+
+ public:
+  // Physics steps simulated since construction (for benchmarks).
+  long long physics_steps() const { return physics_steps_; }
+
+ private:
+  // The poke primitive: a horizontal impulse, at `height`, on the first block the poker meets
+  // when it travels along `direction` towards the middle of the blocks at that height.
+  Step<Observation> poke(const Probe::Action& action) {
+    const Probe::Action a = clip_action<3>(action, "WeightedBlocks::Probe::step",
+                                           {"height", "direction", "magnitude"});
+    const double z = to_range(a[0], poke_low, poke_high);
+    const double angle = std::numbers::pi * a[1];
+    const double impulse = to_range(a[2], 0.0, max_impulse);
+    if (impulse <= 0) return {observe(), reward(), false};
+    const State s = state();
+    double cx = 0, cy = 0;
+    int n = 0;
+    for (const auto& b : s.blocks)
+      if (std::abs(b.origin[2] - z) <= top_of(b) - b.origin[2]) {
+        cx += b.origin[0];
+        cy += b.origin[1];
+        ++n;
+      }
+    if (n == 0) return {observe(), reward(), false};  // nothing at that height
+    build(s);  // a poke from a restored state must replay bit for bit
+    const btVector3 d(btScalar(std::cos(angle)), btScalar(std::sin(angle)), 0);
+    const btVector3 middle(btScalar(cx / n), btScalar(cy / n), btScalar(z));
+    const btVector3 from = middle - d * btScalar(0.5), to = middle + d * btScalar(0.5);
+    btCollisionWorld::ClosestRayResultCallback hit(from, to);
+    hit.m_collisionFilterMask = btBroadphaseProxy::DefaultFilter;  // blocks only, not the tray
+    physics_->world.rayTest(from, to, hit);
+    if (!hit.hasHit()) return {observe(), reward(), false};
+    btRigidBody* body = const_cast<btRigidBody*>(btRigidBody::upcast(hit.m_collisionObject));
+    body->applyImpulse(d * btScalar(impulse), hit.m_hitPointWorld - body->getCenterOfMassPosition());
+    settle();
+    return {observe(), reward(), false};
+  }
+
+  static BodyState upright(double x, double y, double z, double yaw) {
+    return bullet::at_rest(btTransform(btQuaternion(btVector3(0, 0, 1), btScalar(yaw)),
+                                       btVector3(btScalar(x), btScalar(y), btScalar(z))));
+  }
+  // The yaw of a cube, whichever face is down (a cube is the same every 90 degrees).
+  static double yaw_of(const BodyState& b) {
+    const auto& r = b.basis;  // row-major: column k is body axis k in the world
+    int up = 0;  // the body axis closest to vertical
+    for (int k = 1; k < 3; ++k)
+      if (std::abs(r[6 + k]) > std::abs(r[6 + up])) up = k;
+    const int side = (up + 1) % 3;
+    return std::atan2(r[3 + side], r[side]);
+  }
+  // Height of the highest top surface that a cube placed at (x, y) would rest on.
+  static double support_top(const State& s, double x, double y, int skip) {
+    double top = 0;  // the table
+    const double reach = 2 * half * std::numbers::sqrt2;  // footprints can touch
+    for (int b = 0; b < num_blocks; ++b)
+      if (b != skip && distance_xy(s.blocks[b], x, y) < reach) top = std::max(top, top_of(s.blocks[b]));
+    return top;
+  }
+  static std::array<int, num_blocks> random_order(Rng& rng) {
+    std::array<int, num_blocks> o{0, 1, 2};
+    for (int i = num_blocks - 1; i > 0; --i)
+      std::swap(o[i], o[rng.index(static_cast<std::uint64_t>(i) + 1)]);
+    return o;
+  }
+  static void validate(const State& s) {
+    const char* where = "WeightedBlocks::restore";
+    require(s.heavy >= 0 && s.heavy < num_blocks, where, "heavy must be 0, 1 or 2", s.heavy);
+    std::array<bool, num_blocks> seen{};
+    for (int k : s.order) {
+      require(k >= 0 && k < num_blocks && !seen[k], where, "order must be a permutation of 0..2", k);
+      seen[k] = true;
+    }
+    for (const auto& b : s.blocks) {
+      bullet::require_finite(b, where, "block");
+      // Bullet takes the basis as given; a non-rotation would deform the cube's inertia.
+      const btMatrix3x3 r = bullet::to_transform(b).getBasis();
+      const btMatrix3x3 rrt = r * r.transpose();
+      double error = std::abs(r.determinant() - 1);
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) error = std::max(error, std::abs(rrt[i][j] - (i == j ? 1.0 : 0.0)));
+      require(error < 1e-3, where, "basis must be a rotation", error);
+    }
+  }
+
+  std::unique_ptr<Shapes> shapes_;
+  std::unique_ptr<btDefaultCollisionConfiguration> config_;
+  std::unique_ptr<Physics> physics_;
+  State state_;  // the whole instance as of the last build or settle
+  long long physics_steps_ = 0;
+};
+
+static_assert(InteractiveEnvironment<WeightedBlocks>);
+static_assert(std::same_as<ProbeOf<WeightedBlocks>, WeightedBlocks::Probe>);
+
+// The scripted task controller (GAIfO's demonstrator): reads the privileged state, so it knows
+// the heavy block, and builds the tower on it: clear whatever is on or under the heavy block,
+// then put a light block on top of the tower, twice. Once the tower stands it picks nothing.
+class WeightedBlocksExpert {
+ public:
+  using World = WeightedBlocks;
+  using Action = World::Action;
+  // Placements are off the target by up to `jitter` metres, so demonstrations vary.
+  explicit WeightedBlocksExpert(double jitter = 0.003) : jitter_(jitter) {}
+
+  Action act(const World& w, Rng& rng) const {
+    const World::State s = w.state();
+    const auto& h = s.blocks[s.heavy];
+    const double level_tol = 0.01, stack_tol = 0.015;
+    if (World::success(s)) return noop(s, rng);
+    // The heavy block must stand on the table with nothing but a neat tower above it.
+    if (std::abs(h.origin[2] - World::half) > level_tol) {
+      const int b = World::topmost_at(s, h.origin[0], h.origin[1], World::pick_tolerance, -1);
+      return move_to_free_spot(s, b, rng);
+    }
+    // Follow the neat tower up from the heavy block.
+    int top = s.heavy, height = 1;
+    std::array<bool, World::num_blocks> in_tower{};
+    in_tower[s.heavy] = true;
+    for (bool grew = true; grew;) {
+      grew = false;
+      for (int b = 0; b < World::num_blocks; ++b) {
+        const auto &t = s.blocks[top], &c = s.blocks[b];
+        if (!in_tower[b] && World::distance_xy(c, t.origin[0], t.origin[1]) < stack_tol &&
+            std::abs(c.origin[2] - t.origin[2] - 2 * World::half) < level_tol) {
+          in_tower[b] = true;
+          top = b;
+          ++height;
+          grew = true;
+        }
+      }
+    }
+    const auto& t = s.blocks[top];
+    // Something askew on the tower's top goes away first.
+    const int above = World::topmost_at(s, t.origin[0], t.origin[1], World::pick_tolerance, -1);
+    if (above >= 0 && !in_tower[above]) return move_to_free_spot(s, above, rng);
+    // Put a free light block on the tower (a random one, for varied demonstrations).
+    std::array<int, World::num_blocks> free{};
+    int n = 0;
+    for (int b = 0; b < World::num_blocks; ++b)
+      if (!in_tower[b] && World::topmost_at(s, s.blocks[b].origin[0], s.blocks[b].origin[1],
+                                            World::pick_tolerance, -1) == b)
+        free[n++] = b;
+    if (n == 0 || height >= World::num_blocks) return noop(s, rng);
+    const int b = free[rng.index(static_cast<std::uint64_t>(n))];
+    return action(s.blocks[b].origin[0], s.blocks[b].origin[1],
+                  t.origin[0] + rng.uniform(-jitter_, jitter_),
+                  t.origin[1] + rng.uniform(-jitter_, jitter_));
+  }
+
+ private:
+  static Action action(double pick_x, double pick_y, double place_x, double place_y) {
+    const auto u = [](double v) { return Scalar(v / World::workspace); };
+    return {u(pick_x), u(pick_y), u(place_x), u(place_y)};
+  }
+  // A random spot on the table well away from every block.
+  static std::array<double, 2> free_spot(const World::State& s, Rng& rng) {
+    std::array<std::array<double, 2>, 49> spots{};
+    int n = 0;
+    for (int i = -3; i <= 3; ++i)
+      for (int j = -3; j <= 3; ++j) {
+        const double x = 0.06 * i, y = 0.06 * j;
+        bool clear = true;
+        for (const auto& b : s.blocks) clear = clear && World::distance_xy(b, x, y) > 0.09;
+        if (clear) spots[n++] = {x, y};
+      }
+    return n ? spots[rng.index(static_cast<std::uint64_t>(n))] : std::array<double, 2>{0.2, 0.2};
+  }
+  Action move_to_free_spot(const World::State& s, int b, Rng& rng) const {
+    const auto spot = free_spot(s, rng);
+    return action(s.blocks[b].origin[0], s.blocks[b].origin[1], spot[0], spot[1]);
+  }
+  // Picking at an empty spot leaves the world as it is.
+  static Action noop(const World::State& s, Rng& rng) {
+    const auto spot = free_spot(s, rng);
+    return action(spot[0], spot[1], spot[0], spot[1]);
+  }
+
+  double jitter_;
+};
+
+// The paper's Manual IRF for block stacking: poke the base of the tower once with a fixed
+// magnitude in a random direction, then watch. It uses nothing but its own clock.
+class WeightedBlocksScriptedProbe {
+ public:
+  using Observation = WeightedBlocks::Probe::Observation;
+  using Action = WeightedBlocks::Probe::Action;
+  // Below the centre of the bottom block; the impulse sits inside the window that topples
+  // light-based towers and leaves heavy-based ones standing (0.16-0.70 N s).
+  static constexpr double height = 0.015, impulse = 0.35;
+
+  void begin_episode() { t_ = 0; }
+  // A poke direction has no mode: `deterministic` does not change it.
+  Action act(const Observation&, Rng& rng, bool /*deterministic*/) {
+    const double angle = rng.uniform(-std::numbers::pi, std::numbers::pi);
+    return WeightedBlocks::poke_action(height, angle, t_++ == 0 ? impulse : 0.0);
+  }
+
+ private:
+  int t_ = 0;
+};
+
+static_assert(Policy<WeightedBlocksScriptedProbe, WeightedBlocks::Probe::Observation,
+                     WeightedBlocks::Probe::Action>);
+
+}  // namespace lirf::envs

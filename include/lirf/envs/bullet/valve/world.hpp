@@ -1,0 +1,467 @@
+#pragma once
+// ScrewValve: the paper's real-robot screw tightening task (ROBEL D'Claw turning a 4-prong valve
+// with a motor underneath), simulated in Bullet.
+//
+// A fixed-base three-finger claw (9 joints: per finger abduction, two flexions; ROBEL limits
+// +-0.48, +-pi/3, +-pi/2 rad) hangs above a 4-prong valve on a vertical hinge. The claw is
+// position-controlled at 10 Hz: an action in [-1, 1]^9 is a joint target scaled to the joint
+// range, tracked by velocity-limited, torque-limited servos. The valve turns freely against light
+// friction until it has been turned 180 degrees clockwise (seen from above) from its start near
+// 0; then the motor underneath engages and holds it there, like a tight screw: the claw cannot
+// move it any more. Success is the engaged motor.
+//
+// Observation (11): the 9 joint angles (rad), then the valve angle modulo 90 degrees encoded as
+// (sin 4 theta, cos 4 theta): a 4-prong valve looks the same every quarter turn, so a tight valve
+// (theta = 180 degrees) looks exactly like an untouched one (theta = 0). Only a history of
+// observations (lirf::History) or an interaction tells them apart.
+//
+// Every control step starts from a Bullet world freshly built from state(), so restore(s)
+// followed by the same actions replays bit for bit.
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <memory>
+#include <numbers>
+#include <optional>
+
+#include "lirf/core/concepts.hpp"
+#include "lirf/core/error.hpp"
+#include "lirf/core/random.hpp"
+#include "lirf/core/types.hpp"
+#include "lirf/envs/bullet/primitives.hpp"
+
+namespace lirf::envs {
+
+class ScrewValve {
+ public:
+  static constexpr int num_fingers = 3, num_joints = 9;
+  using Observation = Vec<num_joints + 2>;
+  using Action = Vec<num_joints>;  // joint targets, finger by finger, scaled to the joint ranges
+  static constexpr int horizon = 80;  // 8 s at 10 Hz
+
+  // ---- the physical set-up ----------------------------------------------------------------
+  static constexpr double dt = 1.0 / 240.0;
+  static constexpr int substeps = 24;  // physics steps per control step: 10 Hz control
+  // ROBEL D'Claw joint limits, per finger: abduction, proximal flexion, distal flexion.
+  static constexpr std::array<double, 3> joint_limit{0.48, std::numbers::pi / 3, std::numbers::pi / 2};
+  // Servos: track the target with time constant `servo_tau`, no faster than `max_speed`, with
+  // no more than `max_torque` (a Dynamixel XM430 does about 4.8 rad/s and 3 N m). The speed
+  // also keeps a good gait under 45 degrees of valve turn per control step, so that the
+  // 90-degree-periodic valve observation can follow it.
+  static constexpr double max_speed = 4.0, servo_tau = 0.03, max_torque = 2.0;
+  // Geometry (m): fingers hang from a plate at `mount_height`, `mount_radius` from the valve axis.
+  static constexpr double mount_height = 0.20, mount_radius = 0.065;
+  static constexpr double bracket = 0.02, proximal = 0.068, distal = 0.07, finger_radius = 0.01;
+  static constexpr double valve_height = 0.045;  // hinge height, middle of the prongs
+  static constexpr double prong_length = 0.09, prong_half_width = 0.008, prong_half_height = 0.02;
+  // The valve: free with light friction, then locked by a motor once tightened.
+  static constexpr double valve_friction = 0.15;  // N m: stops the valve coasting
+  static constexpr double lock_torque = 100.0;    // N m
+  static constexpr double tightened = std::numbers::pi;  // clockwise turn that engages the motor
+  static constexpr double start_range = 0.2;            // start angle is 0 +- this (rad)
+
+  struct State {
+    std::array<btScalar, num_joints> joint_position{};  // rad
+    std::array<btScalar, num_joints> joint_velocity{};  // rad/s
+    btScalar valve_angle = 0;     // clockwise from the start mark, seen from above (rad)
+    btScalar valve_velocity = 0;  // rad/s, clockwise positive
+    bool engaged = false;         // the motor holds the valve: the screw is tight (hidden)
+    bool operator==(const State&) const = default;
+
+    // Flat form for checkpoints (lirf's StateCodec picks these up).
+    static constexpr Eigen::Index flat_size = 2 * num_joints + 3;
+    Eigen::VectorXd to_vector() const {
+      Eigen::VectorXd v(flat_size);
+      for (int j = 0; j < num_joints; ++j) { v[j] = joint_position[j]; v[num_joints + j] = joint_velocity[j]; }
+      v[2 * num_joints] = valve_angle; v[2 * num_joints + 1] = valve_velocity; v[2 * num_joints + 2] = engaged ? 1 : 0;
+      return v;
+    }
+    static State from_vector(const Eigen::VectorXd& v) {
+      if (v.size() != flat_size)
+        throw Error("ScrewValve::State::from_vector", "state vector length differs from " + to_text(flat_size), to_text(v.size()));
+      State s;
+      for (int j = 0; j < num_joints; ++j) {
+        s.joint_position[j] = static_cast<btScalar>(v[j]);
+        s.joint_velocity[j] = static_cast<btScalar>(v[num_joints + j]);
+      }
+      s.valve_angle = static_cast<btScalar>(v[2 * num_joints]);
+      s.valve_velocity = static_cast<btScalar>(v[2 * num_joints + 1]);
+      s.engaged = v[2 * num_joints + 2] != 0;
+      return s;
+    }
+  };
+
+  // The claw's rest pose: fingers opened outwards, clear of the prongs.
+  static constexpr std::array<double, 3> home{0.0, -0.55, 0.0};
+
+  // ---- the IRF's view: the same claw and valve -----------------------------------------------
+  // Same observation (so the task's success classifier judges it) and the same 9-D claw action.
+  class Probe {
+   public:
+    using Observation = ScrewValve::Observation;
+    using Action = ScrewValve::Action;
+    static constexpr int horizon = 20;
+
+    explicit Probe(ScrewValve& world) : world_(&world) {}
+    // Moves only the claw back to its rest pose; the valve keeps its angle, speed and lock.
+    Observation reset(Rng&) { return world_->restore(claw_at_rest(world_->state())); }
+    Step<Observation> step(const Action& a) { return world_->step(a, "ScrewValve::Probe::step"); }
+    Observation observe() const { return world_->observe(); }
+    ScrewValve& world() const { return *world_; }
+
+   private:
+    ScrewValve* world_;
+  };
+
+  ScrewValve() : shapes_(std::make_unique<Shapes>()),
+                 config_(std::make_unique<btDefaultCollisionConfiguration>()) {
+    build(rest_state(0));
+  }
+
+  // The claw at rest, the valve loose at 0 +- 0.2 rad.
+  Observation reset(Rng& rng) {
+    build(rest_state(rng.uniform(-start_range, start_range)));
+    return observe();
+  }
+
+  Step<Observation> step(const Action& action) { return step(action, "ScrewValve::step"); }
+
+  // A task episode from the world as it is (lirf::resume: LIRF+Verify's re-perform): the claw
+  // starts from its rest pose, as after reset() and as the probe does; the valve keeps its
+  // angle, speed and lock.
+  Observation resume(Rng&) { return restore(claw_at_rest(state())); }
+
+  static State claw_at_rest(State s) {
+    for (int j = 0; j < num_joints; ++j) {
+      s.joint_position[j] = btScalar(home[j % 3]);
+      s.joint_velocity[j] = 0;
+    }
+    return s;
+  }
+
+  Observation observe() const {
+    Observation o;
+    for (int j = 0; j < num_joints; ++j) o[j] = Scalar(state_.joint_position[j]);
+    o[num_joints] = Scalar(std::sin(4.0 * state_.valve_angle));
+    o[num_joints + 1] = Scalar(std::cos(4.0 * state_.valve_angle));
+    return o;
+  }
+
+  // Between control steps state_ is the exact record of the world (captured after the last
+  // physics step, or what was restored).
+  State state() const { return state_; }
+
+  Observation restore(const State& s) {
+    const char* where = "ScrewValve::restore";
+    for (int j = 0; j < num_joints; ++j) {
+      require_finite(s.joint_position[j], where, "joint position");
+      require_finite(s.joint_velocity[j], where, "joint velocity");
+    }
+    require_finite(s.valve_angle, where, "valve angle");
+    require_finite(s.valve_velocity, where, "valve velocity");
+    build(s);
+    return observe();
+  }
+
+  // Ground truth: the screw is tight.
+  bool success() const { return state_.engaged; }
+
+  // The user's actionable positive example: a tightened valve, the claw at rest somewhere in
+  // its open poses (clear of the prongs), so that examples vary.
+  State sample_success(Rng& rng) const {
+    State s = rest_state(tightened);
+    s.engaged = true;
+    for (int f = 0; f < num_fingers; ++f) {
+      s.joint_position[3 * f] = btScalar(rng.uniform(-joint_limit[0], joint_limit[0]));
+      s.joint_position[3 * f + 1] = btScalar(home[1] + rng.uniform(-0.15, 0.15));
+      s.joint_position[3 * f + 2] = btScalar(home[2] + rng.uniform(-0.3, 0.1));
+    }
+    return s;
+  }
+
+  Probe probe() { return Probe(*this); }
+
+  // Maps joint angles (rad) to the action that targets them.
+  static Action action_for(const std::array<double, num_joints>& q) {
+    Action a;
+    for (int j = 0; j < num_joints; ++j) a[j] = Scalar(q[j] / joint_limit[j % 3]);
+    return a;
+  }
+
+  // Physics steps simulated since construction (for benchmarks).
+  long long physics_steps() const { return physics_steps_; }
+
+ private:
+  static State rest_state(double valve_angle) {
+    State s;
+    for (int j = 0; j < num_joints; ++j) s.joint_position[j] = btScalar(home[j % 3]);
+    s.valve_angle = btScalar(valve_angle);
+    return s;
+  }
+
+  Step<Observation> step(const Action& action, const char* where) {
+    const Action a = clip_action<num_joints>(action, where, joint_names());
+    build(state_);  // from the exact record: the same steps follow from the same state
+    Physics& p = *physics_;
+    for (int j = 0; j < num_joints; ++j)
+      p.servo[j]->setPositionTarget(btScalar(a[j] * joint_limit[j % 3]), btScalar(dt / servo_tau));
+    for (int k = 0; k < substeps; ++k) {
+      p.world.stepSimulation(btScalar(dt), 0, btScalar(dt));
+      // The screw tightens once turned far enough: from then on the motor holds it.
+      if (!state_.engaged && p.valve.getJointPos(0) >= tightened) {
+        state_.engaged = true;
+        engage(p);
+      }
+    }
+    physics_steps_ += substeps;
+    for (int j = 0; j < num_joints; ++j) {
+      state_.joint_position[j] = p.joint_position(j);
+      state_.joint_velocity[j] = p.joint_velocity(j);
+    }
+    state_.valve_angle = p.valve.getJointPos(0);
+    state_.valve_velocity = p.valve.getJointVel(0);
+    return {observe(), success() ? Scalar(1) : Scalar(0), false};
+  }
+
+  static const std::array<const char*, num_joints>& joint_names() {
+    static const std::array<const char*, num_joints> names{
+        "finger 0 abduction", "finger 0 proximal flexion", "finger 0 distal flexion",
+        "finger 1 abduction", "finger 1 proximal flexion", "finger 1 distal flexion",
+        "finger 2 abduction", "finger 2 proximal flexion", "finger 2 distal flexion"};
+    return names;
+  }
+
+  // Collision shapes never change: made once per world object and shared by every rebuild.
+  struct Shapes {
+    btSphereShape bracket_link{btScalar(finger_radius)};
+    btCapsuleShapeZ proximal_link{btScalar(finger_radius * 1.2), btScalar(proximal)};
+    btCapsuleShapeZ distal_link{btScalar(finger_radius), btScalar(distal - finger_radius)};
+    btBoxShape prong_x{btVector3(btScalar(prong_length), btScalar(prong_half_width), btScalar(prong_half_height))};
+    btBoxShape prong_y{btVector3(btScalar(prong_half_width), btScalar(prong_length), btScalar(prong_half_height))};
+    btCompoundShape valve{false, 2};
+    Shapes() {
+      // Two crossed bars make the four prongs.
+      valve.addChildShape(btTransform::getIdentity(), &prong_x);
+      valve.addChildShape(btTransform::getIdentity(), &prong_y);
+    }
+  };
+
+  // One Bullet world: declared so that the world goes before what it points at.
+  // Each finger is its own fixed-base btMultiBody (three 3-joint chains hanging from one rigid
+  // plate are the same claw as one 9-joint tree): Bullet's multibody solver costs grow with
+  // constraint rows times the body's degrees of freedom, so this is about three times cheaper.
+  struct Physics {
+    btCollisionDispatcher dispatcher;
+    btDbvtBroadphase broadphase;
+    btMultiBodyConstraintSolver solver;
+    std::array<std::optional<btMultiBody>, num_fingers> finger;
+    btMultiBody valve;
+    std::array<std::optional<btMultiBodyLinkCollider>, num_joints + 1> colliders;
+    std::array<std::optional<btMultiBodyJointMotor>, num_joints> servo;
+    std::optional<btMultiBodyJointMotor> valve_motor;
+    btMultiBodyDynamicsWorld world;
+
+    Physics(Shapes& shapes, btDefaultCollisionConfiguration* config, const State& s)
+        : dispatcher(config),
+          valve(1, 1, btVector3(1, 1, 1), true, false),
+          world(&dispatcher, &broadphase, &solver, config) {
+      world.setGravity(btVector3(0, 0, btScalar(-9.81)));
+      btAlignedObjectArray<btQuaternion> scratch_q;
+      btAlignedObjectArray<btVector3> scratch_m;
+      for (int f = 0; f < num_fingers; ++f) {
+        btMultiBody& mb = build_finger(shapes, f);
+        for (int k = 0; k < 3; ++k) {
+          mb.setJointPos(k, s.joint_position[3 * f + k]);
+          mb.setJointVel(k, s.joint_velocity[3 * f + k]);
+        }
+        mb.updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+        world.addMultiBody(&mb);
+        // The bracket touches nothing; it carries a collider only because Bullet files a joint
+        // motor under its link's collider's simulation island, and skips it without one.
+        world.addCollisionObject(&*colliders[3 * f], btBroadphaseProxy::SensorTrigger, 0);
+        for (int k : {1, 2})
+          world.addCollisionObject(&*colliders[3 * f + k], btBroadphaseProxy::DefaultFilter,
+                                   btBroadphaseProxy::AllFilter);
+        // Servos: target velocity (q* - q) / tau, clamped to max_speed, torque-limited.
+        for (int k = 0; k < 3; ++k) {
+          const int j = 3 * f + k;
+          servo[j].emplace(&mb, k, btScalar(0), btScalar(max_torque * dt));
+          servo[j]->setErp(1);
+          servo[j]->setRhsClamp(btScalar(max_speed));
+          servo[j]->setVelocityTarget(0, 1);
+          servo[j]->setPositionTarget(s.joint_position[j], btScalar(dt / servo_tau));
+          world.addMultiBodyConstraint(&*servo[j]);
+        }
+      }
+      build_valve(shapes);
+      valve.setJointPos(0, s.valve_angle);
+      valve.setJointVel(0, s.valve_velocity);
+      valve.updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+      world.addMultiBody(&valve);
+      world.addCollisionObject(&*colliders[num_joints], btBroadphaseProxy::DefaultFilter,
+                               btBroadphaseProxy::AllFilter);
+      // Valve motor, disengaged: a zero-velocity target with a small impulse bound is friction.
+      valve_motor.emplace(&valve, 0, btScalar(0), btScalar(valve_friction * dt));
+      valve_motor->setErp(1);
+      valve_motor->setVelocityTarget(0, 1);
+      valve_motor->setPositionTarget(0, 0);
+      if (s.engaged) engage(*this);
+      world.addMultiBodyConstraint(&*valve_motor);
+    }
+
+    btScalar joint_position(int j) const { return finger[j / 3]->getJointPos(j % 3); }
+    btScalar joint_velocity(int j) const { return finger[j / 3]->getJointVel(j % 3); }
+
+    // Finger f, at angle phi around the valve axis: abduction about the radial axis (positive
+    // swings the tip counter-clockwise), then two flexions about the tangential axis (positive
+    // closes the finger towards the valve axis). At zero angles the finger hangs straight down.
+    btMultiBody& build_finger(Shapes& shapes, int f) {
+      const btScalar m0 = btScalar(0.08), m1 = btScalar(0.08), m2 = btScalar(0.05);
+      btVector3 proximal_inertia, distal_inertia;
+      shapes.proximal_link.calculateLocalInertia(m1, proximal_inertia);
+      shapes.distal_link.calculateLocalInertia(m2, distal_inertia);
+      const btVector3 bracket_inertia(btScalar(2e-5), btScalar(2e-5), btScalar(2e-5));
+      const double phi = std::numbers::pi / 2 + 2 * std::numbers::pi * f / num_fingers;
+      const btVector3 radial(btScalar(std::cos(phi)), btScalar(std::sin(phi)), 0);
+      const btVector3 tangential(-radial.y(), radial.x(), 0);
+      const btVector3 down(0, 0, -1);
+      // The fixed base stands for the plate; its centre of mass is on the valve axis.
+      btMultiBody& mb = finger[f].emplace(3, btScalar(1), btVector3(1, 1, 1), true, false);
+      const btVector3 mount = radial * btScalar(mount_radius) + btVector3(0, 0, btScalar(mount_height));
+      mb.setupRevolute(0, m0, bracket_inertia, -1, btQuaternion::getIdentity(), radial, mount,
+                       down * btScalar(bracket / 2), true);
+      mb.setupRevolute(1, m1, proximal_inertia, 0, btQuaternion::getIdentity(), tangential,
+                       down * btScalar(bracket / 2), down * btScalar(proximal / 2), true);
+      mb.setupRevolute(2, m2, distal_inertia, 1, btQuaternion::getIdentity(), tangential,
+                       down * btScalar(proximal / 2), down * btScalar(distal / 2), true);
+      mb.finalizeMultiDof();
+      btCollisionShape* link_shapes[3] = {&shapes.bracket_link, &shapes.proximal_link,
+                                          &shapes.distal_link};
+      for (int k = 0; k < 3; ++k) {
+        auto& c = colliders[3 * f + k].emplace(&mb, k);
+        c.setCollisionShape(link_shapes[k]);
+        c.setFriction(1);  // rubber fingertips
+        c.setRestitution(0);
+        mb.getLink(k).m_collider = &c;
+      }
+      return mb;
+    }
+
+    // The valve: one link turning about -z, so that its joint angle is the clockwise turn.
+    void build_valve(Shapes& shapes) {
+      const btScalar mass = btScalar(0.15);
+      btVector3 inertia;
+      shapes.valve.calculateLocalInertia(mass, inertia);
+      valve.setupRevolute(0, mass, inertia, -1, btQuaternion::getIdentity(), btVector3(0, 0, -1),
+                          btVector3(0, 0, btScalar(valve_height)), btVector3(0, 0, 0), true);
+      valve.finalizeMultiDof();
+      auto& c = colliders[num_joints].emplace(&valve, 0);
+      c.setCollisionShape(&shapes.valve);
+      c.setFriction(1);
+      c.setRestitution(0);
+      valve.getLink(0).m_collider = &c;
+    }
+  };
+
+  // The motor engages: hold the tightened angle, with up to lock_torque.
+  static void engage(Physics& p) {
+    p.valve_motor->setPositionTarget(btScalar(tightened), btScalar(0.2));
+    p.valve_motor->setVelocityTarget(0, 1);
+    p.valve_motor->setMaxAppliedImpulse(btScalar(lock_torque * dt));
+  }
+
+  void build(const State& s) {
+    physics_.reset();  // the old world goes first: the pools of config_ are then empty
+    state_ = s;
+    physics_ = std::make_unique<Physics>(*shapes_, config_.get(), s);
+  }
+
+  std::unique_ptr<Shapes> shapes_;
+  std::unique_ptr<btDefaultCollisionConfiguration> config_;
+  std::unique_ptr<Physics> physics_;
+  State state_;  // the whole instance as of the last build or control step
+  long long physics_steps_ = 0;
+};
+
+static_assert(InteractiveEnvironment<ScrewValve>);
+static_assert(std::same_as<ProbeOf<ScrewValve>, ScrewValve::Probe>);
+
+// A four-phase turning gait for all three fingers at once, repeated: sweep (closed fingers
+// abduct across the prongs), open (fingers swing out, clear of the prongs), return (abduct back
+// while open), close (swing in between the prongs). `direction` +1 turns the valve clockwise
+// (tightens), -1 counter-clockwise. At 4 rad/s an abduction stroke outlasts its phase, so the
+// phases blend; the valve turns 180 degrees in about 18 control steps.
+class ScrewValveGait {
+ public:
+  static constexpr int phases = 4;
+  static constexpr double sweep = 0.45;                   // abduction amplitude (rad)
+  static constexpr double closed[2] = {0.25, -0.2};       // proximal, distal flexion (rad)
+  static constexpr double opened[2] = {-0.55, 0.0};
+
+  // The joint targets of `phase` (taken modulo the cycle) as an action.
+  static ScrewValve::Action action(int phase, int direction) {
+    const double d = direction >= 0 ? 1.0 : -1.0;
+    const int k = ((phase % phases) + phases) % phases;
+    const double abduction = (k == 0 || k == 1) ? -d * sweep : d * sweep;  // sweep, open: far end
+    const double* flexion = (k == 0 || k == 3) ? closed : opened;          // sweep, close: closed
+    std::array<double, ScrewValve::num_joints> q{};
+    for (int f = 0; f < ScrewValve::num_fingers; ++f) {
+      q[3 * f] = abduction;
+      q[3 * f + 1] = flexion[0];
+      q[3 * f + 2] = flexion[1];
+    }
+    return ScrewValve::action_for(q);
+  }
+};
+
+// The scripted task controller (GAIfO's demonstrator): the clockwise gait, open loop, with a
+// little Gaussian noise on the targets so that demonstrations vary. It needs no privileged
+// state: the gait tightens the valve from any start angle within the horizon.
+class ScrewValveExpert {
+ public:
+  using World = ScrewValve;
+  using Action = World::Action;
+  explicit ScrewValveExpert(double noise = 0.03) : noise_(noise) {}
+
+  void begin_episode() { t_ = 0; }
+  Action act(const World&, Rng& rng) {
+    Action a = ScrewValveGait::action(t_++, +1);
+    if (noise_ > 0)
+      for (int j = 0; j < World::num_joints; ++j) a[j] += Scalar(noise_ * rng.normal());
+    return a;
+  }
+
+ private:
+  double noise_;
+  int t_ = 0;
+};
+
+// The paper's Manual IRF for screwing ("hand-coded unscrewing behaviour"): the gait run
+// counter-clockwise from the rest pose. A loose valve turns back by a clearly visible angle, a
+// tight one does not move. The cycle is timed to end on a sweep, so that the last frames of a
+// history show a loose valve still turning. It uses nothing but its own clock.
+class ScrewValveScriptedProbe {
+ public:
+  using Observation = ScrewValve::Probe::Observation;
+  using Action = ScrewValve::Probe::Action;
+
+  void begin_episode() { t_ = 0; }
+  Action act(const Observation&, Rng&, bool /*deterministic*/) {
+    return ScrewValveGait::action(t_++ - (ScrewValve::Probe::horizon - 1), -1);
+  }
+
+ private:
+  int t_ = 0;
+};
+
+static_assert(Policy<ScrewValveScriptedProbe, ScrewValve::Probe::Observation,
+                     ScrewValve::Probe::Action>);
+
+}  // namespace lirf::envs
