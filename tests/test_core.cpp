@@ -1,8 +1,12 @@
 #include <doctest/doctest.h>
 
+#include <array>
+#include <cmath>
+#include <limits>
 #include <string>
 #include <thread>
 
+#include "lirf/core/action.hpp"
 #include "lirf/core/error.hpp"
 #include "lirf/core/lanes.hpp"
 #include "lirf/core/random.hpp"
@@ -74,4 +78,20 @@ TEST_CASE("TwoLanes runs both jobs every time and hands back the worker's except
   CHECK(original != caller);
   CHECK(copied != caller);
   CHECK(copied != original);
+}
+
+TEST_CASE("clip_action clips out-of-range components and names a non-finite one") {
+  const std::array<const char*, 3> names{"push", "turn", "grip"};
+  const lirf::Vec<3> wild(-3.0f, 0.25f, 1.5f);
+  CHECK(lirf::clip_action<3>(wild, "World::step", names) == lirf::Vec<3>(-1.0f, 0.25f, 1.0f));
+  for (const float bad : {std::nanf(""), std::numeric_limits<float>::infinity()}) {
+    try {
+      lirf::clip_action<3>(lirf::Vec<3>(0.0f, bad, 0.0f), "World::step", names);
+      FAIL("no throw");
+    } catch (const lirf::Error& e) {
+      CHECK(e.where() == "World::step");
+      CHECK(e.problem() == "action[1] (turn) must be finite");
+      CHECK(e.value() == lirf::to_text(bad));
+    }
+  }
 }

@@ -11,9 +11,23 @@
 // them saves most of the cost of a rebuild. Everything that carries history (broadphase, pair
 // cache, solver, world) is created anew.
 //
+// Every bundled world (door/, blocks/, valve/) is built on it the same way:
+//  * `Shapes`: its collision shapes, made once per world object and shared by every rebuild
+//    (a shape holds no simulation state);
+//  * one bullet::World `world_`, configured once by the world's `physics_config()`;
+//  * `build(state)`: the only place Bullet objects are made. It rebuilds world_, adds every
+//    body, joint and motor of the state, and keeps the handles it will need in `Physics`
+//    (plain pointers into world_, valid until the next build);
+//  * restore(s) checks s and builds it; reset() draws a state and builds it;
+//  * a step advances world_ by world_.step() only.
+// When a world rebuilds is its own choice: the door keeps its world between control steps and
+// drops cached contacts at each boundary (forget_contacts()); the blocks and the valve rebuild at
+// the start of every primitive or control step from the state they recorded after the last one.
+//
 // Conventions kept by every lirf world:
 //  * fixed time step dt = 1/240 s, one internal step per step() call (no interpolation);
-//  * solver warm starting off by default, so cached impulses do not carry history either;
+//  * solver warm starting off by default, so cached impulses do not carry history either (a
+//    world that rebuilds at every step may turn it on: nothing is cached across a rebuild);
 //  * bodies never sleep (deactivation depends on the past too);
 //  * poses are captured as the full basis matrix, never a quaternion, so capture() then
 //    apply() gives back the same bits; apply() uses setCenterOfMassTransform, which also

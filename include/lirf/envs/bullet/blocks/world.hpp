@@ -27,10 +27,12 @@
 #include <numbers>
 #include <optional>
 
+#include "lirf/core/action.hpp"
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
 #include "lirf/core/random.hpp"
 #include "lirf/core/types.hpp"
+#include "lirf/envs/bullet/blocks/state.hpp"
 #include "lirf/envs/bullet/primitives.hpp"
 #include "lirf/envs/bullet/world.hpp"
 
@@ -38,7 +40,7 @@ namespace lirf::envs {
 
 class WeightedBlocks {
  public:
-  static constexpr int num_blocks = 3;
+  static constexpr int num_blocks = WeightedBlocksState::num_blocks;
   using Observation = Vec<4 * num_blocks>;
   using Action = Vec<4>;  // pick x, pick y, place x, place y; workspace units
   // Two placements build a tower; the rest leaves room to heft first and to rebuild.
@@ -63,34 +65,7 @@ class WeightedBlocks {
   static constexpr double max_impulse = 1.0;                     // N s
 
   using BodyState = bullet::BodyState;  // pose (basis, origin) and velocities of one block
-  struct State {
-    std::array<BodyState, num_blocks> blocks{};  // by block identity
-    int heavy = 0;                              // which block is heavy (hidden)
-    std::array<bool, num_blocks> revealed{};    // has the block been picked (weight known)?
-    std::array<int, num_blocks> order{0, 1, 2};  // observation slot k shows blocks[order[k]]
-    bool operator==(const State&) const = default;
-
-    // Flat form for checkpoints (lirf's StateCodec picks these up).
-    static constexpr Eigen::Index flat_size = num_blocks * (bullet::body_state_size + 2) + 1;
-    Eigen::VectorXd to_vector() const {
-      bullet::FlatWriter w;
-      w.put(blocks[0]); w.put(blocks[1]); w.put(blocks[2]);
-      w.put(heavy); w.put(revealed); w.put(order);
-      return w.finish();
-    }
-    static State from_vector(const Eigen::VectorXd& v) {
-      bullet::FlatReader r(v, "WeightedBlocks::State::from_vector", flat_size);
-      State s;
-      r.get(s.blocks[0]); r.get(s.blocks[1]); r.get(s.blocks[2]);
-      r.get(s.heavy); r.get(s.revealed); r.get(s.order);
-      std::array<int, num_blocks> sorted = s.order;
-      std::sort(sorted.begin(), sorted.end());
-      if (s.heavy < 0 || s.heavy >= num_blocks || sorted != std::array<int, num_blocks>{0, 1, 2})
-        throw Error("WeightedBlocks::State::from_vector", "heavy must name a block and order be a permutation",
-                    to_text(s.heavy));
-      return s;
-    }
-  };
+  using State = WeightedBlocksState;
 
   // ---- the IRF's view: the same world, poked ----------------------------------------------
   // Its observation is the task observation, so the task's success classifier judges it.
@@ -113,9 +88,7 @@ class WeightedBlocks {
     WeightedBlocks* world_;
   };
 
-  WeightedBlocks()
-      : shapes_(std::make_unique<Shapes>()),
-        config_(std::make_unique<btDefaultCollisionConfiguration>()) {
+  WeightedBlocks() {
     State s;  // a valid world before the first reset: three blocks in a row
     for (int b = 0; b < num_blocks; ++b) s.blocks[b] = upright(0.1 * (b - 1), 0, half, 0);
     build(s);
@@ -271,6 +244,18 @@ class WeightedBlocks {
   }
 
  private:
+  // ---- physics -----------------------------------------------------------------------------
+  // Shapes, world_, build() and Physics: the pattern of every bundled world (see
+  // lirf/envs/bullet/world.hpp).
+  // The blocks rebuild at the start of every primitive, so solver warm starting carries nothing
+  // from one primitive to the next and stays on (Bullet's default).
+  static bullet::WorldConfig physics_config() {
+    bullet::WorldConfig c;
+    c.warm_starting = true;
+    return c;
+  }
+  static_assert(btScalar(dt) == bullet::dt, "the blocks step bullet::World at their own dt");
+
   // Collision shapes never change: made once per world object and shared by every rebuild.
   struct Shapes {
     btBoxShape cube{btVector3(half, half, half)};
@@ -284,63 +269,46 @@ class WeightedBlocks {
     }
   };
 
-  // One Bullet world. Members are declared so that the world is destroyed before the bodies
-  // and the bodies before the dispatcher, broadphase and solver it points at.
+  // What build() put into world_, valid until the next build().
   struct Physics {
-    btCollisionDispatcher dispatcher;
-    btDbvtBroadphase broadphase;
-    btSequentialImpulseConstraintSolver solver;
-    std::array<std::optional<btRigidBody>, 5> statics;
-    std::array<std::optional<btRigidBody>, num_blocks> blocks;
-    btDiscreteDynamicsWorld world;
-
-    Physics(Shapes& shapes, btDefaultCollisionConfiguration* config, const State& s)
-        : dispatcher(config), world(&dispatcher, &broadphase, &solver, config) {
-      world.setGravity(btVector3(0, 0, btScalar(-9.81)));
-      // Bullet multiplies the two bodies' coefficients: sqrt(0.6) each gives 0.6 per contact.
-      const btScalar mu = btScalar(std::sqrt(friction));
-      const auto add_static = [&](int i, btCollisionShape* shape, btVector3 at) {
-        btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, shape);
-        info.m_startWorldTransform.setOrigin(at);
-        info.m_friction = mu;
-        info.m_restitution = 0;
-        statics[i].emplace(info);
-        world.addRigidBody(&*statics[i], btBroadphaseProxy::StaticFilter,
-                           btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
-      };
-      const btScalar w = btScalar(tray + 0.01);
-      add_static(0, &shapes.ground, btVector3(0, 0, 0));
-      add_static(1, &shapes.wall_x, btVector3(w, 0, 0.1f));
-      add_static(2, &shapes.wall_x, btVector3(-w, 0, 0.1f));
-      add_static(3, &shapes.wall_y, btVector3(0, w, 0.1f));
-      add_static(4, &shapes.wall_y, btVector3(0, -w, 0.1f));
-      for (int b = 0; b < num_blocks; ++b) {
-        const bool heavy = b == s.heavy;
-        btRigidBody::btRigidBodyConstructionInfo info(
-            btScalar(heavy ? heavy_mass : light_mass), nullptr, &shapes.cube,
-            shapes.cube_inertia[heavy ? 1 : 0]);
-        info.m_friction = mu;
-        info.m_restitution = 0;
-        blocks[b].emplace(info);
-        bullet::apply(*blocks[b], s.blocks[b]);
-        // We decide when the world is at rest; Bullet's sleeping would be hidden state.
-        blocks[b]->setActivationState(DISABLE_DEACTIVATION);
-        world.addRigidBody(&*blocks[b], btBroadphaseProxy::DefaultFilter,
-                           btBroadphaseProxy::AllFilter);
-      }
-    }
+    std::array<btRigidBody*, num_blocks> blocks{};  // by block identity
   };
 
+  // Rebuilds the Bullet world from `s`: the tray, then the blocks; `s` becomes state_.
   void build(const State& s) {
-    physics_.reset();  // the old world goes first: the pools of config_ are then empty
+    world_.rebuild();
     state_ = s;
-    physics_ = std::make_unique<Physics>(*shapes_, config_.get(), s);
+    // Bullet multiplies the two bodies' coefficients: sqrt(0.6) each gives 0.6 per contact.
+    const btScalar mu = btScalar(std::sqrt(friction));
+    bullet::BodyOptions tray_options;
+    tray_options.friction = mu;
+    tray_options.restitution = 0;
+    const auto add_static = [&](btCollisionShape& shape, btVector3 at) {
+      world_.add_body(shape, 0, btTransform(btMatrix3x3::getIdentity(), at), tray_options);
+    };
+    const btScalar w = btScalar(tray + 0.01);
+    add_static(shapes_->ground, btVector3(0, 0, 0));
+    add_static(shapes_->wall_x, btVector3(w, 0, 0.1f));
+    add_static(shapes_->wall_x, btVector3(-w, 0, 0.1f));
+    add_static(shapes_->wall_y, btVector3(0, w, 0.1f));
+    add_static(shapes_->wall_y, btVector3(0, -w, 0.1f));
+    // We decide when the world is at rest; Bullet's sleeping would be hidden state, and
+    // bullet::World never lets a body sleep.
+    for (int b = 0; b < num_blocks; ++b) {
+      const bool heavy = b == s.heavy;
+      bullet::BodyOptions options;
+      options.friction = mu;
+      options.restitution = 0;
+      options.inertia = shapes_->cube_inertia[heavy ? 1 : 0];
+      const btScalar mass = btScalar(heavy ? heavy_mass : light_mass);
+      physics_.blocks[b] = &world_.add_body(shapes_->cube, mass, s.blocks[b], options);
+    }
   }
 
   Scalar reward() const { return success() ? Scalar(1) : Scalar(0); }
 
   bool at_rest() const {
-    for (const auto& b : physics_->blocks)
+    for (const btRigidBody* b : physics_.blocks)
       if (b->getLinearVelocity().length2() > rest_speed * rest_speed ||
           b->getAngularVelocity().length2() > rest_spin * rest_spin)
         return false;
@@ -351,12 +319,12 @@ class WeightedBlocks {
   int settle() {
     int quiet = 0, n = 0;
     while (n < max_settle) {
-      physics_->world.stepSimulation(btScalar(dt), 0, btScalar(dt));
+      world_.step();
       ++n;
       quiet = at_rest() ? quiet + 1 : 0;
       if (n >= min_settle && quiet >= quiet_steps) break;
     }
-    for (int b = 0; b < num_blocks; ++b) state_.blocks[b] = bullet::capture(*physics_->blocks[b]);
+    for (int b = 0; b < num_blocks; ++b) state_.blocks[b] = bullet::capture(*physics_.blocks[b]);
     physics_steps_ += n;
     return n;
   }
@@ -391,7 +359,7 @@ class WeightedBlocks {
     const btVector3 from = middle - d * btScalar(0.5), to = middle + d * btScalar(0.5);
     btCollisionWorld::ClosestRayResultCallback hit(from, to);
     hit.m_collisionFilterMask = btBroadphaseProxy::DefaultFilter;  // blocks only, not the tray
-    physics_->world.rayTest(from, to, hit);
+    world_.dynamics().rayTest(from, to, hit);
     if (!hit.hasHit()) return {observe(), reward(), false};
     btRigidBody* body = const_cast<btRigidBody*>(btRigidBody::upcast(hit.m_collisionObject));
     body->applyImpulse(d * btScalar(impulse), hit.m_hitPointWorld - body->getCenterOfMassPosition());
@@ -446,124 +414,14 @@ class WeightedBlocks {
     }
   }
 
-  std::unique_ptr<Shapes> shapes_;
-  std::unique_ptr<btDefaultCollisionConfiguration> config_;
-  std::unique_ptr<Physics> physics_;
+  std::unique_ptr<Shapes> shapes_ = std::make_unique<Shapes>();  // outlives world_'s bodies
+  bullet::World world_{physics_config()};
+  Physics physics_;
   State state_;  // the whole instance as of the last build or settle
   long long physics_steps_ = 0;
 };
 
 static_assert(InteractiveEnvironment<WeightedBlocks>);
 static_assert(std::same_as<ProbeOf<WeightedBlocks>, WeightedBlocks::Probe>);
-
-// The scripted task controller (GAIfO's demonstrator): reads the privileged state, so it knows
-// the heavy block, and builds the tower on it: clear whatever is on or under the heavy block,
-// then put a light block on top of the tower, twice. Once the tower stands it picks nothing.
-class WeightedBlocksExpert {
- public:
-  using World = WeightedBlocks;
-  using Action = World::Action;
-  // Placements are off the target by up to `jitter` metres, so demonstrations vary.
-  explicit WeightedBlocksExpert(double jitter = 0.003) : jitter_(jitter) {}
-
-  Action act(const World& w, Rng& rng) const {
-    const World::State s = w.state();
-    const auto& h = s.blocks[s.heavy];
-    const double level_tol = 0.01, stack_tol = 0.015;
-    if (World::success(s)) return noop(s, rng);
-    // The heavy block must stand on the table with nothing but a neat tower above it.
-    if (std::abs(h.origin[2] - World::half) > level_tol) {
-      const int b = World::topmost_at(s, h.origin[0], h.origin[1], World::pick_tolerance, -1);
-      return move_to_free_spot(s, b, rng);
-    }
-    // Follow the neat tower up from the heavy block.
-    int top = s.heavy, height = 1;
-    std::array<bool, World::num_blocks> in_tower{};
-    in_tower[s.heavy] = true;
-    for (bool grew = true; grew;) {
-      grew = false;
-      for (int b = 0; b < World::num_blocks; ++b) {
-        const auto &t = s.blocks[top], &c = s.blocks[b];
-        if (!in_tower[b] && World::distance_xy(c, t.origin[0], t.origin[1]) < stack_tol &&
-            std::abs(c.origin[2] - t.origin[2] - 2 * World::half) < level_tol) {
-          in_tower[b] = true;
-          top = b;
-          ++height;
-          grew = true;
-        }
-      }
-    }
-    const auto& t = s.blocks[top];
-    // Something askew on the tower's top goes away first.
-    const int above = World::topmost_at(s, t.origin[0], t.origin[1], World::pick_tolerance, -1);
-    if (above >= 0 && !in_tower[above]) return move_to_free_spot(s, above, rng);
-    // Put a free light block on the tower (a random one, for varied demonstrations).
-    std::array<int, World::num_blocks> free{};
-    int n = 0;
-    for (int b = 0; b < World::num_blocks; ++b)
-      if (!in_tower[b] && World::topmost_at(s, s.blocks[b].origin[0], s.blocks[b].origin[1],
-                                            World::pick_tolerance, -1) == b)
-        free[n++] = b;
-    if (n == 0 || height >= World::num_blocks) return noop(s, rng);
-    const int b = free[rng.index(static_cast<std::uint64_t>(n))];
-    return action(s.blocks[b].origin[0], s.blocks[b].origin[1],
-                  t.origin[0] + rng.uniform(-jitter_, jitter_),
-                  t.origin[1] + rng.uniform(-jitter_, jitter_));
-  }
-
- private:
-  static Action action(double pick_x, double pick_y, double place_x, double place_y) {
-    const auto u = [](double v) { return Scalar(v / World::workspace); };
-    return {u(pick_x), u(pick_y), u(place_x), u(place_y)};
-  }
-  // A random spot on the table well away from every block.
-  static std::array<double, 2> free_spot(const World::State& s, Rng& rng) {
-    std::array<std::array<double, 2>, 49> spots{};
-    int n = 0;
-    for (int i = -3; i <= 3; ++i)
-      for (int j = -3; j <= 3; ++j) {
-        const double x = 0.06 * i, y = 0.06 * j;
-        bool clear = true;
-        for (const auto& b : s.blocks) clear = clear && World::distance_xy(b, x, y) > 0.09;
-        if (clear) spots[n++] = {x, y};
-      }
-    return n ? spots[rng.index(static_cast<std::uint64_t>(n))] : std::array<double, 2>{0.2, 0.2};
-  }
-  Action move_to_free_spot(const World::State& s, int b, Rng& rng) const {
-    const auto spot = free_spot(s, rng);
-    return action(s.blocks[b].origin[0], s.blocks[b].origin[1], spot[0], spot[1]);
-  }
-  // Picking at an empty spot leaves the world as it is.
-  static Action noop(const World::State& s, Rng& rng) {
-    const auto spot = free_spot(s, rng);
-    return action(spot[0], spot[1], spot[0], spot[1]);
-  }
-
-  double jitter_;
-};
-
-// The paper's Manual IRF for block stacking: poke the base of the tower once with a fixed
-// magnitude in a random direction, then watch. It uses nothing but its own clock.
-class WeightedBlocksScriptedProbe {
- public:
-  using Observation = WeightedBlocks::Probe::Observation;
-  using Action = WeightedBlocks::Probe::Action;
-  // Below the centre of the bottom block; the impulse sits inside the window that topples
-  // light-based towers and leaves heavy-based ones standing (0.16-0.70 N s).
-  static constexpr double height = 0.015, impulse = 0.35;
-
-  void begin_episode() { t_ = 0; }
-  // A poke direction has no mode: `deterministic` does not change it.
-  Action act(const Observation&, Rng& rng, bool /*deterministic*/) {
-    const double angle = rng.uniform(-std::numbers::pi, std::numbers::pi);
-    return WeightedBlocks::poke_action(height, angle, t_++ == 0 ? impulse : 0.0);
-  }
-
- private:
-  int t_ = 0;
-};
-
-static_assert(Policy<WeightedBlocksScriptedProbe, WeightedBlocks::Probe::Observation,
-                     WeightedBlocks::Probe::Action>);
 
 }  // namespace lirf::envs

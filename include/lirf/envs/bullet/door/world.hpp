@@ -28,14 +28,16 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdint>
+#include <memory>
 #include <numbers>
 #include <string>
 
+#include "lirf/core/action.hpp"
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
 #include "lirf/core/random.hpp"
 #include "lirf/core/types.hpp"
+#include "lirf/envs/bullet/door/state.hpp"
 #include "lirf/envs/bullet/world.hpp"
 
 namespace lirf::envs {
@@ -92,38 +94,6 @@ struct DoorSpec {
 };
 
 enum class DoorGoal { lock, close };
-enum class DoorGrasp : std::uint8_t { none, knob, handle };
-
-// The whole physical instance, shared by DoorLock and DoorClose: every body's pose and
-// velocity, the grasp, the lock and the last grip command.
-struct DoorState {
-  std::array<btScalar, 3> frame{};  // door frame centre, world
-  bullet::BodyState leaf, knob, hand;
-  DoorGrasp grasp = DoorGrasp::none;
-  std::array<btScalar, 3> grasp_pivot{};  // grasp point in the grasped body's frame
-  bool locked = false;
-  btScalar grip = 0;
-  friend bool operator==(const DoorState&, const DoorState&) = default;
-
-  // Flat form for checkpoints (lirf's StateCodec picks these up).
-  static constexpr Eigen::Index flat_size = 3 + 3 * bullet::body_state_size + 1 + 3 + 1 + 1;
-  Eigen::VectorXd to_vector() const {
-    bullet::FlatWriter w;
-    w.put(frame); w.put(leaf); w.put(knob); w.put(hand);
-    w.put(static_cast<int>(grasp)); w.put(grasp_pivot); w.put(locked ? 1 : 0); w.put(grip);
-    return w.finish();
-  }
-  static DoorState from_vector(const Eigen::VectorXd& v) {
-    bullet::FlatReader r(v, "DoorState::from_vector", flat_size);
-    DoorState s;
-    r.get(s.frame); r.get(s.leaf); r.get(s.knob); r.get(s.hand);
-    const double g = r.next();
-    if (g != 0 && g != 1 && g != 2) throw Error("DoorState::from_vector", "grasp must be 0, 1 or 2", to_text(g));
-    s.grasp = static_cast<DoorGrasp>(static_cast<int>(g));
-    r.get(s.grasp_pivot); r.get(s.locked); r.get(s.grip);
-    return s;
-  }
-};
 
 template <DoorGoal Goal>
 class Door : public DoorSpec {
@@ -156,7 +126,7 @@ class Door : public DoorSpec {
     }
     // The IRF's reward comes from the classifier, not from the world: reward 0.
     Step<Observation> step(const Action& a) {
-      world_->drive(checked(a, "Probe::step"));
+      world_->drive(checked(a, probe_step_where));
       return {observe(), 0, false};
     }
     // Entries 15-16 (the cross's sin 4θ, cos 4θ) read 0: the probe's job is to find out by
@@ -191,7 +161,7 @@ class Door : public DoorSpec {
   }
 
   Step<Observation> step(const Action& a) {
-    drive(checked(a, "step"));
+    drive(checked(a, step_where));
     return {observe(), success() ? Scalar(1) : Scalar(0), false};
   }
 
@@ -209,7 +179,7 @@ class Door : public DoorSpec {
     return restore(s);
   }
 
-  Observation observe() const { return observe_with(knob_->getCenterOfMassPosition()); }
+  Observation observe() const { return observe_with(physics_.knob->getCenterOfMassPosition()); }
 
   // What the success classifier D judges: the scene without the robot — door angle, closed
   // flag, frame position, knob position and sin/cos 4θ (observation entries 7–16). The hand is
@@ -221,9 +191,9 @@ class Door : public DoorSpec {
   State state() const {
     State s;
     s.frame = frame_;
-    s.leaf = bullet::capture(*leaf_);
-    s.knob = bullet::capture(*knob_);
-    s.hand = bullet::capture(*hand_);
+    s.leaf = bullet::capture(*physics_.leaf);
+    s.knob = bullet::capture(*physics_.knob);
+    s.hand = bullet::capture(*physics_.hand);
     s.grasp = grasp_;
     s.grasp_pivot = grasp_pivot_;
     s.locked = locked_;
@@ -283,8 +253,8 @@ class Door : public DoorSpec {
   bool locked() const { return locked_; }
   bool door_closed() const { return door_angle_ < closed_angle; }
   DoorGrasp grasp() const { return grasp_; }
-  Vec<3> hand_position() const { return to_vec(hand_->getCenterOfMassPosition()); }
-  Vec<3> knob_position() const { return to_vec(knob_->getCenterOfMassPosition()); }
+  Vec<3> hand_position() const { return to_vec(physics_.hand->getCenterOfMassPosition()); }
+  Vec<3> knob_position() const { return to_vec(physics_.knob->getCenterOfMassPosition()); }
   Vec<3> handle_position() const { return to_vec(handle_point()); }
   Vec<3> frame_position() const { return to_vec(bullet::to_vector(frame_)); }
 
@@ -341,17 +311,12 @@ class Door : public DoorSpec {
   }
 
   // ---- input checks ------------------------------------------------------------------------
-  static Action checked(const Action& a, const char* what) {
-    static constexpr const char* component[5] = {"x", "y", "z", "roll", "grip"};
-    Action u;
-    for (int i = 0; i < 5; ++i) {
-      if (!std::isfinite(a[i]))
-        throw Error(std::string(name) + "::" + what,
-                    "action[" + std::to_string(i) + "] (" + component[i] + ") must be finite",
-                    to_text(a[i]));
-      u[i] = std::clamp(a[i], Scalar(-1), Scalar(1));
-    }
-    return u;
+  static constexpr const char* step_where = Goal == DoorGoal::lock ? "DoorLock::step"
+                                                                   : "DoorClose::step";
+  static constexpr const char* probe_step_where =
+      Goal == DoorGoal::lock ? "DoorLock::Probe::step" : "DoorClose::Probe::step";
+  static Action checked(const Action& a, const char* where) {
+    return clip_action<5>(a, where, {"x", "y", "z", "roll", "grip"});
   }
   static void validate(const State& s) {
     const std::string where = std::string(name) + "::restore";
@@ -368,60 +333,88 @@ class Door : public DoorSpec {
       throw Error(where, "grip must be in [-1, 1]", to_text(s.grip));
   }
 
-  // ---- building the world ------------------------------------------------------------------
+  // ---- physics -----------------------------------------------------------------------------
+  // Shapes, world_, build() and Physics: the pattern of every bundled world (see
+  // lirf/envs/bullet/world.hpp).
+  // The door keeps its world between control steps (drive() drops cached contacts at each
+  // boundary instead), so solver warm starting, which would carry impulses from one control step
+  // to the next, stays off.
+  static bullet::WorldConfig physics_config() { return {}; }
+
+  // Collision shapes never change: made once per world object and shared by every rebuild.
+  struct Shapes {
+    btBoxShape post{btVector3(btScalar(0.02), btScalar(0.02), leaf_half[2])};
+    btBoxShape leaf{vec(leaf_half)};
+    btBoxShape knob{btVector3(btScalar(0.04), btScalar(0.01), btScalar(0.04))};
+    btSphereShape hand{hand_radius};
+  };
+
+  // What build() put into world_, valid until the next build().
+  struct Physics {
+    btRigidBody* frame = nullptr;
+    btRigidBody* leaf = nullptr;
+    btRigidBody* knob = nullptr;
+    btRigidBody* hand = nullptr;
+    btHingeConstraint* door_hinge = nullptr;
+    btHingeConstraint* knob_hinge = nullptr;
+    btPoint2PointConstraint* knob_grip = nullptr;
+    btPoint2PointConstraint* handle_grip = nullptr;
+    btGearConstraint* knob_gear = nullptr;
+    btScalar hand_inertia = 1;  // about the roll axis
+  };
+
   // Collision groups: the hand touches only the leaf. The knob, the handle and the frame have
   // no collision geometry to snag on (the knob's box only gives it mass and inertia).
   static constexpr int hand_group = 1 << 6, leaf_group = 1 << 7;
 
+  // Rebuilds the Bullet world with the bodies of `s`, nothing grasped. frame_ must be set.
   void build(const State& s) {
     world_.rebuild();
+    Physics& p = physics_;
+    Shapes& shapes = *shapes_;
     bullet::BodyOptions none;
     none.group = 0;
     none.mask = 0;
-    auto& post = world_.shape<btBoxShape>(btVector3(btScalar(0.02), btScalar(0.02), leaf_half[2]));
-    frame_body_ = &world_.add_body(post, 0, btTransform(btMatrix3x3::getIdentity(),
-                                                        hinge_point(bullet::to_vector(frame_))),
-                                   none);
+    p.frame = &world_.add_body(shapes.post, 0, btTransform(btMatrix3x3::getIdentity(),
+                                                           hinge_point(bullet::to_vector(frame_))),
+                               none);
 
     bullet::BodyOptions leaf_options;
     leaf_options.group = leaf_group;
     leaf_options.mask = hand_group;
-    auto& leaf_box = world_.shape<btBoxShape>(vec(leaf_half));
-    leaf_ = &world_.add_body(leaf_box, leaf_mass, s.leaf, leaf_options);
+    p.leaf = &world_.add_body(shapes.leaf, leaf_mass, s.leaf, leaf_options);
 
-    auto& knob_box = world_.shape<btBoxShape>(btVector3(btScalar(0.04), btScalar(0.01),
-                                                        btScalar(0.04)));
-    knob_ = &world_.add_body(knob_box, knob_mass, s.knob, none);
+    p.knob = &world_.add_body(shapes.knob, knob_mass, s.knob, none);
 
     bullet::BodyOptions hand_options;
     hand_options.group = hand_group;
     hand_options.mask = leaf_group;
     hand_options.gravity = false;  // gravity-compensated arm
-    auto& ball = world_.shape<btSphereShape>(hand_radius);
-    hand_ = &world_.add_body(ball, hand_mass, s.hand, hand_options);
-    hand_->setAngularFactor(btVector3(0, 1, 0));  // the wrist only rolls (about world y)
-    hand_inertia_ = btScalar(1) / hand_->getInvInertiaDiagLocal().y();
+    p.hand = &world_.add_body(shapes.hand, hand_mass, s.hand, hand_options);
+    p.hand->setAngularFactor(btVector3(0, 1, 0));  // the wrist only rolls (about world y)
+    p.hand_inertia = btScalar(1) / p.hand->getInvInertiaDiagLocal().y();
 
     // Door hinge on the frame post, with friction (an impulse-limited motor at rest).
     const btTransform frame_to_hinge(door_axes(), btVector3(0, 0, 0));
     const btTransform leaf_to_hinge(door_axes(), btVector3(-leaf_half[0], 0, 0));
-    door_hinge_ = &world_.add_constraint<btHingeConstraint>(true, *frame_body_, *leaf_,
-                                                            frame_to_hinge, leaf_to_hinge);
-    door_hinge_->enableAngularMotor(true, 0, door_friction * bullet::dt);
+    p.door_hinge = &world_.add_constraint<btHingeConstraint>(true, *p.frame, *p.leaf,
+                                                             frame_to_hinge, leaf_to_hinge);
+    p.door_hinge->enableAngularMotor(true, 0, door_friction * bullet::dt);
     // Knob axle through the leaf: no limits, light friction.
     const btTransform leaf_to_axle(knob_axes(), vec(knob_offset));
     const btTransform knob_to_axle(knob_axes(), btVector3(0, 0, 0));
-    knob_hinge_ = &world_.add_constraint<btHingeConstraint>(true, *leaf_, *knob_, leaf_to_axle,
-                                                            knob_to_axle);
-    knob_hinge_->enableAngularMotor(true, 0, latch_friction * bullet::dt);
+    p.knob_hinge = &world_.add_constraint<btHingeConstraint>(true, *p.leaf, *p.knob, leaf_to_axle,
+                                                             knob_to_axle);
+    p.knob_hinge->enableAngularMotor(true, 0, latch_friction * bullet::dt);
 
     // Grasp constraints exist from the start and enter the world only while grasping.
     const btVector3 origin(0, 0, 0);
-    knob_grip_ = &world_.make_constraint<btPoint2PointConstraint>(*hand_, *knob_, origin, origin);
-    handle_grip_ = &world_.make_constraint<btPoint2PointConstraint>(*hand_, *leaf_, origin, origin);
+    p.knob_grip = &world_.make_constraint<btPoint2PointConstraint>(*p.hand, *p.knob, origin, origin);
+    p.handle_grip =
+        &world_.make_constraint<btPoint2PointConstraint>(*p.hand, *p.leaf, origin, origin);
     // The knob turns with the wrist: equal rates about the hand's and the knob's roll axes.
-    knob_gear_ = &world_.make_constraint<btGearConstraint>(*hand_, *knob_, btVector3(0, -1, 0),
-                                                           btVector3(0, -1, 0), btScalar(-1));
+    p.knob_gear = &world_.make_constraint<btGearConstraint>(*p.hand, *p.knob, btVector3(0, -1, 0),
+                                                            btVector3(0, -1, 0), btScalar(-1));
   }
 
   // ---- the hand ----------------------------------------------------------------------------
@@ -437,8 +430,8 @@ class Door : public DoorSpec {
     for (int k = 0; k < substeps; ++k) {
       servo(velocity, roll_rate);
       if (handle_load_ != std::array<btScalar, 3>{})
-        leaf_->applyForce(bullet::to_vector(handle_load_),
-                          handle_point() - leaf_->getCenterOfMassPosition());
+        physics_.leaf->applyForce(bullet::to_vector(handle_load_),
+                                  handle_point() - physics_.leaf->getCenterOfMassPosition());
       world_.step();
       update_lock();
     }
@@ -447,34 +440,34 @@ class Door : public DoorSpec {
 
   // Velocity servos with force limits; a soft wall keeps the hand in its workspace.
   void servo(const btVector3& velocity, btScalar roll_rate) {
-    const btVector3& p = hand_->getCenterOfMassPosition();
-    const btVector3& v = hand_->getLinearVelocity();
+    const btVector3& p = physics_.hand->getCenterOfMassPosition();
+    const btVector3& v = physics_.hand->getLinearVelocity();
     btVector3 force;
     for (int i = 0; i < 3; ++i) {
       const btScalar wanted =
           std::clamp(velocity[i], (work_lo[i] - p[i]) * wall_rate, (work_hi[i] - p[i]) * wall_rate);
       force[i] = std::clamp(hand_mass * servo_rate * (wanted - v[i]), -max_force, max_force);
     }
-    hand_->applyCentralForce(force);
-    const btScalar roll_now = -hand_->getAngularVelocity().y();
-    const btScalar torque =
-        std::clamp(hand_inertia_ * servo_rate * (roll_rate - roll_now), -max_torque, max_torque);
-    hand_->applyTorque(btVector3(0, -torque, 0));
+    physics_.hand->applyCentralForce(force);
+    const btScalar roll_now = -physics_.hand->getAngularVelocity().y();
+    const btScalar torque = std::clamp(physics_.hand_inertia * servo_rate * (roll_rate - roll_now),
+                                       -max_torque, max_torque);
+    physics_.hand->applyTorque(btVector3(0, -torque, 0));
   }
 
   void update_grasp(Scalar grip) {
     if (grip > 0 && grasp_ == DoorGrasp::none) {
-      const btVector3& p = hand_->getCenterOfMassPosition();
-      const btScalar to_knob = p.distance(knob_->getCenterOfMassPosition());
+      const btVector3& p = physics_.hand->getCenterOfMassPosition();
+      const btScalar to_knob = p.distance(physics_.knob->getCenterOfMassPosition());
       const btScalar to_handle = p.distance(handle_point());
       if (std::min(to_knob, to_handle) > reach) return;
       // Hold the part at the depth (along the leaf normal) where the hand caught it, so that
       // closing the fingers does not tug the door open or shut.
       if (to_knob <= to_handle) {
-        const btVector3 local = knob_->getCenterOfMassTransform().invXform(p);
+        const btVector3 local = physics_.knob->getCenterOfMassTransform().invXform(p);
         attach(DoorGrasp::knob, btVector3(0, local.y(), 0));
       } else {
-        const btVector3 local = leaf_->getCenterOfMassTransform().invXform(p);
+        const btVector3 local = physics_.leaf->getCenterOfMassTransform().invXform(p);
         attach(DoorGrasp::handle, btVector3(handle_offset[0], local.y(), handle_offset[2]));
       }
     } else if (grip < 0 && grasp_ != DoorGrasp::none) {
@@ -485,20 +478,20 @@ class Door : public DoorSpec {
     grasp_ = part;
     grasp_pivot_ = bullet::to_array(pivot);
     if (part == DoorGrasp::knob) {
-      knob_grip_->setPivotB(pivot);
-      world_.add(*knob_grip_);
-      world_.add(*knob_gear_);
+      physics_.knob_grip->setPivotB(pivot);
+      world_.add(*physics_.knob_grip);
+      world_.add(*physics_.knob_gear);
     } else {
-      handle_grip_->setPivotB(pivot);
-      world_.add(*handle_grip_);
+      physics_.handle_grip->setPivotB(pivot);
+      world_.add(*physics_.handle_grip);
     }
   }
   void release() {  // most recent constraint first (see bullet::World::add)
     if (grasp_ == DoorGrasp::knob) {
-      world_.remove(*knob_gear_);
-      world_.remove(*knob_grip_);
+      world_.remove(*physics_.knob_gear);
+      world_.remove(*physics_.knob_grip);
     } else {
-      world_.remove(*handle_grip_);
+      world_.remove(*physics_.handle_grip);
     }
     grasp_ = DoorGrasp::none;
     grasp_pivot_ = {};
@@ -509,10 +502,11 @@ class Door : public DoorSpec {
   // door until the latch leaves the window (hysteresis: a hard pull that flexes the locked
   // door past the "closed" angle does not unlock it).
   void update_lock() {
-    door_angle_ = door_hinge_->getHingeAngle(frame_body_->getCenterOfMassTransform(),
-                                             leaf_->getCenterOfMassTransform());
-    latch_angle_ = knob_hinge_->getHingeAngle(leaf_->getCenterOfMassTransform(),
-                                              knob_->getCenterOfMassTransform());
+    const Physics& p = physics_;
+    door_angle_ = p.door_hinge->getHingeAngle(p.frame->getCenterOfMassTransform(),
+                                              p.leaf->getCenterOfMassTransform());
+    latch_angle_ = p.knob_hinge->getHingeAngle(p.leaf->getCenterOfMassTransform(),
+                                               p.knob->getCenterOfMassTransform());
     const bool in_window = std::abs(latch_angle_) < lock_window;
     if (!locked_ && in_window && door_angle_ < closed_angle) set_lock(true);
     else if (locked_ && !in_window) set_lock(false);
@@ -520,20 +514,21 @@ class Door : public DoorSpec {
   void set_lock(bool on) {
     locked_ = on;
     // Relaxation 0: the stop does not bounce.
-    door_hinge_->setLimit(0, on ? lock_slack : max_opening, btScalar(0.9), btScalar(0.3), 0);
+    physics_.door_hinge->setLimit(0, on ? lock_slack : max_opening, btScalar(0.9), btScalar(0.3),
+                                  0);
   }
 
   // ---- observation -------------------------------------------------------------------------
   btVector3 handle_point() const {
-    return leaf_->getCenterOfMassTransform() * vec(handle_offset);
+    return physics_.leaf->getCenterOfMassTransform() * vec(handle_offset);
   }
 
   // sin 4θ, cos 4θ of the cross, computed so that the four arms are treated alike: the arm
   // pointing most towards the free edge is picked from the exact set {±x, ±z} of the knob's
   // axes in the leaf's frame. A latch turned by exactly 90° gives the same bits.
   std::array<double, 2> cross_appearance() const {
-    const btMatrix3x3& leaf = leaf_->getCenterOfMassTransform().getBasis();
-    const btMatrix3x3& knob = knob_->getCenterOfMassTransform().getBasis();
+    const btMatrix3x3& leaf = physics_.leaf->getCenterOfMassTransform().getBasis();
+    const btMatrix3x3& knob = physics_.knob->getCenterOfMassTransform().getBasis();
     auto in_leaf = [&](int column) {  // (along the leaf's x, along its z)
       const btVector3 axis = knob.getColumn(column);
       return std::array<double, 2>{double(leaf.getColumn(0).dot(axis)),
@@ -553,7 +548,7 @@ class Door : public DoorSpec {
 
   Observation observe_with(const btVector3& part) const {
     Observation o;
-    const btTransform& hand = hand_->getCenterOfMassTransform();
+    const btTransform& hand = physics_.hand->getCenterOfMassTransform();
     for (int i = 0; i < 3; ++i) o[i] = Scalar(hand.getOrigin()[i]);
     o[3] = Scalar(hand.getBasis()[2][0]);  // sin roll
     o[4] = Scalar(hand.getBasis()[0][0]);  // cos roll
@@ -584,18 +579,10 @@ class Door : public DoorSpec {
     restore(s);
   }
 
-  bullet::World world_;
+  std::unique_ptr<Shapes> shapes_ = std::make_unique<Shapes>();  // outlives world_'s bodies
+  bullet::World world_{physics_config()};
+  Physics physics_;
   std::array<btScalar, 3> frame_{};
-  btRigidBody* frame_body_ = nullptr;
-  btRigidBody* leaf_ = nullptr;
-  btRigidBody* knob_ = nullptr;
-  btRigidBody* hand_ = nullptr;
-  btHingeConstraint* door_hinge_ = nullptr;
-  btHingeConstraint* knob_hinge_ = nullptr;
-  btPoint2PointConstraint* knob_grip_ = nullptr;
-  btPoint2PointConstraint* handle_grip_ = nullptr;
-  btGearConstraint* knob_gear_ = nullptr;
-  btScalar hand_inertia_ = 1;
   std::array<btScalar, 3> handle_load_{};
   DoorGrasp grasp_ = DoorGrasp::none;
   std::array<btScalar, 3> grasp_pivot_{};
@@ -609,99 +596,5 @@ using DoorClose = Door<DoorGoal::close>;
 
 static_assert(InteractiveEnvironment<DoorLock>);
 static_assert(InteractiveEnvironment<DoorClose>);
-
-// ---- scripted controllers ----------------------------------------------------------------
-
-// Scripted task expert with privileged (ground-truth) access: stands for the GT-state expert
-// of the paper (GAIfO's demonstrator) and proves the task solvable. Push the door shut, take
-// the knob, turn the latch to 0°, let go.
-class DoorLockExpert {
- public:
-  using Action = DoorLock::Action;  // DoorClose's is the same type
-  template <DoorGoal G>
-  typename Door<G>::Action act(const Door<G>& world, Rng& /*rng*/) const {
-    using S = DoorSpec;
-    typename Door<G>::Action a = Door<G>::Action::Zero();
-    const Vec<3> hand = world.hand_position();
-    const double phi = world.door_angle();
-    auto move_to = [&](const Vec<3>& target) {
-      const Vec<3> v = (target - hand) / (S::max_speed * S::control_dt);
-      for (int i = 0; i < 3; ++i) a[i] = std::clamp(v[i], Scalar(-1), Scalar(1));
-    };
-
-    if (world.locked()) {
-      a[4] = -1;  // done: let go and stay
-      return a;
-    }
-    if (phi > push_until) {
-      if (world.grasp() != DoorGrasp::none) {
-        a[4] = -1;
-        return a;
-      }
-      const Vec<3> frame = world.frame_position();
-      const Vec<3> hinge = frame + Vec<3>(-S::leaf_half[0], 0, 0);
-      auto on_leaf = [&](double angle, double off_face) {
-        const Vec<3> d(Scalar(std::cos(angle)), Scalar(-std::sin(angle)), 0);
-        const Vec<3> n(Scalar(-std::sin(angle)), Scalar(-std::cos(angle)), 0);
-        return Vec<3>(hinge + Scalar(push_radius) * d + Scalar(off_face) * n +
-                      Vec<3>(0, 0, Scalar(push_height)));
-      };
-      const double contact = S::hand_radius + S::leaf_half[1];
-      const Vec<3> n(Scalar(-std::sin(phi)), Scalar(-std::cos(phi)), 0);
-      const Vec<3> d(Scalar(std::cos(phi)), Scalar(-std::sin(phi)), 0);
-      const Vec<3> rel = hand - hinge;
-      const bool at_leaf = rel.dot(n) < contact + 0.03 &&
-                           std::abs(rel.dot(d) - push_radius) < 0.05 &&
-                           std::abs(rel[2] - push_height) < 0.05;
-      // Approach a point just in front of the leaf, then push it round towards closed.
-      if (at_leaf) move_to(on_leaf(std::max(phi - 0.4, -0.05), contact - 0.01));
-      else move_to(on_leaf(phi, contact + 0.02));
-      a[4] = -1;
-      return a;
-    }
-    // Closed: take the knob and turn the latch towards 0°.
-    const Vec<3> knob = world.knob_position();
-    move_to(knob);
-    if (world.grasp() == DoorGrasp::handle) {
-      a[4] = -1;
-    } else if (world.grasp() == DoorGrasp::none) {
-      a[4] = (knob - hand).norm() < 0.02 ? 1 : 0;
-    } else {
-      a[4] = 1;
-      const double per_step = S::max_roll_rate * S::control_dt;
-      a[3] = Scalar(std::clamp(-world.latch_angle() / per_step, -1.0, 1.0));
-    }
-    return a;
-  }
-
- private:
-  static constexpr double push_until = 0.5 * std::numbers::pi / 180;
-  static constexpr double push_radius = 0.22;   // m from the hinge
-  static constexpr double push_height = -0.10;  // m below the knob
-};
-
-// The "Manual IRF" baseline: from the probe's observation alone, reach the pull handle, grip
-// it and pull straight back. A locked door stays shut; an unlocked one swings open.
-class DoorLockScriptedProbe {
- public:
-  using Observation = DoorLock::Probe::Observation;
-  using Action = DoorLock::Probe::Action;
-  Action act(const Observation& o, Rng& /*rng*/, bool /*deterministic*/) const {
-    Action a = Action::Zero();
-    const Vec<3> hand = o.head<3>();
-    const Vec<3> handle = o.segment<3>(12);
-    if (o[6] > Scalar(0.5)) {  // holding: pull
-      a[1] = -1;
-      a[4] = 1;
-      return a;
-    }
-    const Vec<3> v = (handle - hand) / (DoorSpec::max_speed * DoorSpec::control_dt);
-    for (int i = 0; i < 3; ++i) a[i] = std::clamp(v[i], Scalar(-1), Scalar(1));
-    a[4] = (handle - hand).norm() < Scalar(0.02) ? 1 : -1;
-    return a;
-  }
-};
-
-static_assert(Policy<DoorLockScriptedProbe, DoorLock::Probe::Observation, DoorLock::Probe::Action>);
 
 }  // namespace lirf::envs

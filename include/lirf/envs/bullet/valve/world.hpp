@@ -29,19 +29,20 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
-#include <optional>
 
+#include "lirf/core/action.hpp"
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
 #include "lirf/core/random.hpp"
 #include "lirf/core/types.hpp"
-#include "lirf/envs/bullet/primitives.hpp"
+#include "lirf/envs/bullet/valve/state.hpp"
+#include "lirf/envs/bullet/world.hpp"
 
 namespace lirf::envs {
 
 class ScrewValve {
  public:
-  static constexpr int num_fingers = 3, num_joints = 9;
+  static constexpr int num_fingers = 3, num_joints = ScrewValveState::num_joints;
   using Observation = Vec<num_joints + 2>;
   using Action = Vec<num_joints>;  // joint targets, finger by finger, scaled to the joint ranges
   static constexpr int horizon = 80;  // 8 s at 10 Hz
@@ -67,36 +68,7 @@ class ScrewValve {
   static constexpr double tightened = std::numbers::pi;  // clockwise turn that engages the motor
   static constexpr double start_range = 0.2;            // start angle is 0 +- this (rad)
 
-  struct State {
-    std::array<btScalar, num_joints> joint_position{};  // rad
-    std::array<btScalar, num_joints> joint_velocity{};  // rad/s
-    btScalar valve_angle = 0;     // clockwise from the start mark, seen from above (rad)
-    btScalar valve_velocity = 0;  // rad/s, clockwise positive
-    bool engaged = false;         // the motor holds the valve: the screw is tight (hidden)
-    bool operator==(const State&) const = default;
-
-    // Flat form for checkpoints (lirf's StateCodec picks these up).
-    static constexpr Eigen::Index flat_size = 2 * num_joints + 3;
-    Eigen::VectorXd to_vector() const {
-      Eigen::VectorXd v(flat_size);
-      for (int j = 0; j < num_joints; ++j) { v[j] = joint_position[j]; v[num_joints + j] = joint_velocity[j]; }
-      v[2 * num_joints] = valve_angle; v[2 * num_joints + 1] = valve_velocity; v[2 * num_joints + 2] = engaged ? 1 : 0;
-      return v;
-    }
-    static State from_vector(const Eigen::VectorXd& v) {
-      if (v.size() != flat_size)
-        throw Error("ScrewValve::State::from_vector", "state vector length differs from " + to_text(flat_size), to_text(v.size()));
-      State s;
-      for (int j = 0; j < num_joints; ++j) {
-        s.joint_position[j] = static_cast<btScalar>(v[j]);
-        s.joint_velocity[j] = static_cast<btScalar>(v[num_joints + j]);
-      }
-      s.valve_angle = static_cast<btScalar>(v[2 * num_joints]);
-      s.valve_velocity = static_cast<btScalar>(v[2 * num_joints + 1]);
-      s.engaged = v[2 * num_joints + 2] != 0;
-      return s;
-    }
-  };
+  using State = ScrewValveState;
 
   // The claw's rest pose: fingers opened outwards, clear of the prongs.
   static constexpr std::array<double, 3> home{0.0, -0.55, 0.0};
@@ -120,10 +92,7 @@ class ScrewValve {
     ScrewValve* world_;
   };
 
-  ScrewValve() : shapes_(std::make_unique<Shapes>()),
-                 config_(std::make_unique<btDefaultCollisionConfiguration>()) {
-    build(rest_state(0));
-  }
+  ScrewValve() { build(rest_state(0)); }
 
   // The claw at rest, the valve loose at 0 +- 0.2 rad.
   Observation reset(Rng& rng) {
@@ -209,15 +178,15 @@ class ScrewValve {
   Step<Observation> step(const Action& action, const char* where) {
     const Action a = clip_action<num_joints>(action, where, joint_names());
     build(state_);  // from the exact record: the same steps follow from the same state
-    Physics& p = *physics_;
+    const Physics& p = physics_;
     for (int j = 0; j < num_joints; ++j)
       p.servo[j]->setPositionTarget(btScalar(a[j] * joint_limit[j % 3]), btScalar(dt / servo_tau));
     for (int k = 0; k < substeps; ++k) {
-      p.world.stepSimulation(btScalar(dt), 0, btScalar(dt));
+      world_.step();
       // The screw tightens once turned far enough: from then on the motor holds it.
-      if (!state_.engaged && p.valve.getJointPos(0) >= tightened) {
+      if (!state_.engaged && p.valve->getJointPos(0) >= tightened) {
         state_.engaged = true;
-        engage(p);
+        engage();
       }
     }
     physics_steps_ += substeps;
@@ -225,8 +194,8 @@ class ScrewValve {
       state_.joint_position[j] = p.joint_position(j);
       state_.joint_velocity[j] = p.joint_velocity(j);
     }
-    state_.valve_angle = p.valve.getJointPos(0);
-    state_.valve_velocity = p.valve.getJointVel(0);
+    state_.valve_angle = p.valve->getJointPos(0);
+    state_.valve_velocity = p.valve->getJointVel(0);
     return {observe(), success() ? Scalar(1) : Scalar(0), false};
   }
 
@@ -237,6 +206,19 @@ class ScrewValve {
         "finger 2 abduction", "finger 2 proximal flexion", "finger 2 distal flexion"};
     return names;
   }
+
+  // ---- physics -----------------------------------------------------------------------------
+  // Shapes, world_, build() and Physics: the pattern of every bundled world (see
+  // lirf/envs/bullet/world.hpp).
+  // The valve rebuilds at the start of every control step, so solver warm starting carries
+  // nothing from one control step to the next and stays on (Bullet's default).
+  static bullet::WorldConfig physics_config() {
+    bullet::WorldConfig c;
+    c.dynamics = bullet::Dynamics::multibody;
+    c.warm_starting = true;
+    return c;
+  }
+  static_assert(btScalar(dt) == bullet::dt, "the valve steps bullet::World at its own dt");
 
   // Collision shapes never change: made once per world object and shared by every rebuild.
   struct Shapes {
@@ -253,215 +235,152 @@ class ScrewValve {
     }
   };
 
-  // One Bullet world: declared so that the world goes before what it points at.
-  // Each finger is its own fixed-base btMultiBody (three 3-joint chains hanging from one rigid
-  // plate are the same claw as one 9-joint tree): Bullet's multibody solver costs grow with
-  // constraint rows times the body's degrees of freedom, so this is about three times cheaper.
+  // What build() put into world_, valid until the next build().
   struct Physics {
-    btCollisionDispatcher dispatcher;
-    btDbvtBroadphase broadphase;
-    btMultiBodyConstraintSolver solver;
-    std::array<std::optional<btMultiBody>, num_fingers> finger;
-    btMultiBody valve;
-    std::array<std::optional<btMultiBodyLinkCollider>, num_joints + 1> colliders;
-    std::array<std::optional<btMultiBodyJointMotor>, num_joints> servo;
-    std::optional<btMultiBodyJointMotor> valve_motor;
-    btMultiBodyDynamicsWorld world;
-
-    Physics(Shapes& shapes, btDefaultCollisionConfiguration* config, const State& s)
-        : dispatcher(config),
-          valve(1, 1, btVector3(1, 1, 1), true, false),
-          world(&dispatcher, &broadphase, &solver, config) {
-      world.setGravity(btVector3(0, 0, btScalar(-9.81)));
-      btAlignedObjectArray<btQuaternion> scratch_q;
-      btAlignedObjectArray<btVector3> scratch_m;
-      for (int f = 0; f < num_fingers; ++f) {
-        btMultiBody& mb = build_finger(shapes, f);
-        for (int k = 0; k < 3; ++k) {
-          mb.setJointPos(k, s.joint_position[3 * f + k]);
-          mb.setJointVel(k, s.joint_velocity[3 * f + k]);
-        }
-        mb.updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
-        world.addMultiBody(&mb);
-        // The bracket touches nothing; it carries a collider only because Bullet files a joint
-        // motor under its link's collider's simulation island, and skips it without one.
-        world.addCollisionObject(&*colliders[3 * f], btBroadphaseProxy::SensorTrigger, 0);
-        for (int k : {1, 2})
-          world.addCollisionObject(&*colliders[3 * f + k], btBroadphaseProxy::DefaultFilter,
-                                   btBroadphaseProxy::AllFilter);
-        // Servos: target velocity (q* - q) / tau, clamped to max_speed, torque-limited.
-        for (int k = 0; k < 3; ++k) {
-          const int j = 3 * f + k;
-          servo[j].emplace(&mb, k, btScalar(0), btScalar(max_torque * dt));
-          servo[j]->setErp(1);
-          servo[j]->setRhsClamp(btScalar(max_speed));
-          servo[j]->setVelocityTarget(0, 1);
-          servo[j]->setPositionTarget(s.joint_position[j], btScalar(dt / servo_tau));
-          world.addMultiBodyConstraint(&*servo[j]);
-        }
-      }
-      build_valve(shapes);
-      valve.setJointPos(0, s.valve_angle);
-      valve.setJointVel(0, s.valve_velocity);
-      valve.updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
-      world.addMultiBody(&valve);
-      world.addCollisionObject(&*colliders[num_joints], btBroadphaseProxy::DefaultFilter,
-                               btBroadphaseProxy::AllFilter);
-      // Valve motor, disengaged: a zero-velocity target with a small impulse bound is friction.
-      valve_motor.emplace(&valve, 0, btScalar(0), btScalar(valve_friction * dt));
-      valve_motor->setErp(1);
-      valve_motor->setVelocityTarget(0, 1);
-      valve_motor->setPositionTarget(0, 0);
-      if (s.engaged) engage(*this);
-      world.addMultiBodyConstraint(&*valve_motor);
-    }
+    std::array<btMultiBody*, num_fingers> finger{};
+    btMultiBody* valve = nullptr;
+    std::array<btMultiBodyJointMotor*, num_joints> servo{};
+    btMultiBodyJointMotor* valve_motor = nullptr;
 
     btScalar joint_position(int j) const { return finger[j / 3]->getJointPos(j % 3); }
     btScalar joint_velocity(int j) const { return finger[j / 3]->getJointVel(j % 3); }
-
-    // Finger f, at angle phi around the valve axis: abduction about the radial axis (positive
-    // swings the tip counter-clockwise), then two flexions about the tangential axis (positive
-    // closes the finger towards the valve axis). At zero angles the finger hangs straight down.
-    btMultiBody& build_finger(Shapes& shapes, int f) {
-      const btScalar m0 = btScalar(0.08), m1 = btScalar(0.08), m2 = btScalar(0.05);
-      btVector3 proximal_inertia, distal_inertia;
-      shapes.proximal_link.calculateLocalInertia(m1, proximal_inertia);
-      shapes.distal_link.calculateLocalInertia(m2, distal_inertia);
-      const btVector3 bracket_inertia(btScalar(2e-5), btScalar(2e-5), btScalar(2e-5));
-      const double phi = std::numbers::pi / 2 + 2 * std::numbers::pi * f / num_fingers;
-      const btVector3 radial(btScalar(std::cos(phi)), btScalar(std::sin(phi)), 0);
-      const btVector3 tangential(-radial.y(), radial.x(), 0);
-      const btVector3 down(0, 0, -1);
-      // The fixed base stands for the plate; its centre of mass is on the valve axis.
-      btMultiBody& mb = finger[f].emplace(3, btScalar(1), btVector3(1, 1, 1), true, false);
-      const btVector3 mount = radial * btScalar(mount_radius) + btVector3(0, 0, btScalar(mount_height));
-      mb.setupRevolute(0, m0, bracket_inertia, -1, btQuaternion::getIdentity(), radial, mount,
-                       down * btScalar(bracket / 2), true);
-      mb.setupRevolute(1, m1, proximal_inertia, 0, btQuaternion::getIdentity(), tangential,
-                       down * btScalar(bracket / 2), down * btScalar(proximal / 2), true);
-      mb.setupRevolute(2, m2, distal_inertia, 1, btQuaternion::getIdentity(), tangential,
-                       down * btScalar(proximal / 2), down * btScalar(distal / 2), true);
-      mb.finalizeMultiDof();
-      btCollisionShape* link_shapes[3] = {&shapes.bracket_link, &shapes.proximal_link,
-                                          &shapes.distal_link};
-      for (int k = 0; k < 3; ++k) {
-        auto& c = colliders[3 * f + k].emplace(&mb, k);
-        c.setCollisionShape(link_shapes[k]);
-        c.setFriction(1);  // rubber fingertips
-        c.setRestitution(0);
-        mb.getLink(k).m_collider = &c;
-      }
-      return mb;
-    }
-
-    // The valve: one link turning about -z, so that its joint angle is the clockwise turn.
-    void build_valve(Shapes& shapes) {
-      const btScalar mass = btScalar(0.15);
-      btVector3 inertia;
-      shapes.valve.calculateLocalInertia(mass, inertia);
-      valve.setupRevolute(0, mass, inertia, -1, btQuaternion::getIdentity(), btVector3(0, 0, -1),
-                          btVector3(0, 0, btScalar(valve_height)), btVector3(0, 0, 0), true);
-      valve.finalizeMultiDof();
-      auto& c = colliders[num_joints].emplace(&valve, 0);
-      c.setCollisionShape(&shapes.valve);
-      c.setFriction(1);
-      c.setRestitution(0);
-      valve.getLink(0).m_collider = &c;
-    }
   };
 
-  // The motor engages: hold the tightened angle, with up to lock_torque.
-  static void engage(Physics& p) {
-    p.valve_motor->setPositionTarget(btScalar(tightened), btScalar(0.2));
-    p.valve_motor->setVelocityTarget(0, 1);
-    p.valve_motor->setMaxAppliedImpulse(btScalar(lock_torque * dt));
-  }
-
+  // Rebuilds the Bullet world from `s`: the three fingers with their servos, then the valve
+  // with its motor; `s` becomes state_.
+  // Each finger is its own fixed-base btMultiBody (three 3-joint chains hanging from one rigid
+  // plate are the same claw as one 9-joint tree): Bullet's multibody solver costs grow with
+  // constraint rows times the body's degrees of freedom, so this is about three times cheaper.
   void build(const State& s) {
-    physics_.reset();  // the old world goes first: the pools of config_ are then empty
+    world_.rebuild();
     state_ = s;
-    physics_ = std::make_unique<Physics>(*shapes_, config_.get(), s);
+    physics_ = {};
+    btMultiBodyDynamicsWorld& world = world_.multibody();
+    btAlignedObjectArray<btQuaternion> scratch_q;
+    btAlignedObjectArray<btVector3> scratch_m;
+    for (int f = 0; f < num_fingers; ++f) {
+      std::array<btMultiBodyLinkCollider*, 3> colliders{};
+      btMultiBody& mb = build_finger(f, colliders);
+      for (int k = 0; k < 3; ++k) {
+        mb.setJointPos(k, s.joint_position[3 * f + k]);
+        mb.setJointVel(k, s.joint_velocity[3 * f + k]);
+      }
+      mb.updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+      world.addMultiBody(&mb);
+      // The bracket touches nothing; it carries a collider only because Bullet files a joint
+      // motor under its link's collider's simulation island, and skips it without one.
+      world.addCollisionObject(colliders[0], btBroadphaseProxy::SensorTrigger, 0);
+      for (int k : {1, 2})
+        world.addCollisionObject(colliders[k], btBroadphaseProxy::DefaultFilter,
+                                 btBroadphaseProxy::AllFilter);
+      // Servos: target velocity (q* - q) / tau, clamped to max_speed, torque-limited.
+      for (int k = 0; k < 3; ++k) {
+        const int j = 3 * f + k;
+        auto& servo = world_.own<btMultiBodyJointMotor>(&mb, k, btScalar(0),
+                                                        btScalar(max_torque * dt));
+        servo.setErp(1);
+        servo.setRhsClamp(btScalar(max_speed));
+        servo.setVelocityTarget(0, 1);
+        servo.setPositionTarget(s.joint_position[j], btScalar(dt / servo_tau));
+        world.addMultiBodyConstraint(&servo);
+        physics_.servo[j] = &servo;
+      }
+    }
+    btMultiBodyLinkCollider* collider = nullptr;
+    btMultiBody& valve = build_valve(collider);
+    valve.setJointPos(0, s.valve_angle);
+    valve.setJointVel(0, s.valve_velocity);
+    valve.updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+    world.addMultiBody(&valve);
+    world.addCollisionObject(collider, btBroadphaseProxy::DefaultFilter,
+                             btBroadphaseProxy::AllFilter);
+    // Valve motor, disengaged: a zero-velocity target with a small impulse bound is friction.
+    auto& motor = world_.own<btMultiBodyJointMotor>(&valve, 0, btScalar(0),
+                                                    btScalar(valve_friction * dt));
+    motor.setErp(1);
+    motor.setVelocityTarget(0, 1);
+    motor.setPositionTarget(0, 0);
+    physics_.valve_motor = &motor;
+    if (s.engaged) engage();
+    world.addMultiBodyConstraint(&motor);
   }
 
-  std::unique_ptr<Shapes> shapes_;
-  std::unique_ptr<btDefaultCollisionConfiguration> config_;
-  std::unique_ptr<Physics> physics_;
+  // Finger f, at angle phi around the valve axis: abduction about the radial axis (positive
+  // swings the tip counter-clockwise), then two flexions about the tangential axis (positive
+  // closes the finger towards the valve axis). At zero angles the finger hangs straight down.
+  // Its link colliders go to `colliders`, not yet in the world.
+  btMultiBody& build_finger(int f, std::array<btMultiBodyLinkCollider*, 3>& colliders) {
+    Shapes& shapes = *shapes_;
+    const btScalar m0 = btScalar(0.08), m1 = btScalar(0.08), m2 = btScalar(0.05);
+    btVector3 proximal_inertia, distal_inertia;
+    shapes.proximal_link.calculateLocalInertia(m1, proximal_inertia);
+    shapes.distal_link.calculateLocalInertia(m2, distal_inertia);
+    const btVector3 bracket_inertia(btScalar(2e-5), btScalar(2e-5), btScalar(2e-5));
+    const double phi = std::numbers::pi / 2 + 2 * std::numbers::pi * f / num_fingers;
+    const btVector3 radial(btScalar(std::cos(phi)), btScalar(std::sin(phi)), 0);
+    const btVector3 tangential(-radial.y(), radial.x(), 0);
+    const btVector3 down(0, 0, -1);
+    // The fixed base stands for the plate; its centre of mass is on the valve axis.
+    btMultiBody& mb = world_.own<btMultiBody>(3, btScalar(1), btVector3(1, 1, 1), true, false);
+    physics_.finger[f] = &mb;
+    const btVector3 mount = radial * btScalar(mount_radius) + btVector3(0, 0, btScalar(mount_height));
+    mb.setupRevolute(0, m0, bracket_inertia, -1, btQuaternion::getIdentity(), radial, mount,
+                     down * btScalar(bracket / 2), true);
+    mb.setupRevolute(1, m1, proximal_inertia, 0, btQuaternion::getIdentity(), tangential,
+                     down * btScalar(bracket / 2), down * btScalar(proximal / 2), true);
+    mb.setupRevolute(2, m2, distal_inertia, 1, btQuaternion::getIdentity(), tangential,
+                     down * btScalar(proximal / 2), down * btScalar(distal / 2), true);
+    mb.finalizeMultiDof();
+    btCollisionShape* link_shapes[3] = {&shapes.bracket_link, &shapes.proximal_link,
+                                        &shapes.distal_link};
+    for (int k = 0; k < 3; ++k) {
+      auto& c = world_.own<btMultiBodyLinkCollider>(&mb, k);
+      c.setCollisionShape(link_shapes[k]);
+      c.setFriction(1);  // rubber fingertips
+      c.setRestitution(0);
+      mb.getLink(k).m_collider = &c;
+      colliders[k] = &c;
+    }
+    return mb;
+  }
+
+  // The valve: one link turning about -z, so that its joint angle is the clockwise turn. Its
+  // link collider goes to `collider`, not yet in the world.
+  btMultiBody& build_valve(btMultiBodyLinkCollider*& collider) {
+    Shapes& shapes = *shapes_;
+    btMultiBody& valve = world_.own<btMultiBody>(1, btScalar(1), btVector3(1, 1, 1), true, false);
+    physics_.valve = &valve;
+    const btScalar mass = btScalar(0.15);
+    btVector3 inertia;
+    shapes.valve.calculateLocalInertia(mass, inertia);
+    valve.setupRevolute(0, mass, inertia, -1, btQuaternion::getIdentity(), btVector3(0, 0, -1),
+                        btVector3(0, 0, btScalar(valve_height)), btVector3(0, 0, 0), true);
+    valve.finalizeMultiDof();
+    auto& c = world_.own<btMultiBodyLinkCollider>(&valve, 0);
+    c.setCollisionShape(&shapes.valve);
+    c.setFriction(1);
+    c.setRestitution(0);
+    valve.getLink(0).m_collider = &c;
+    collider = &c;
+    return valve;
+  }
+
+  // The motor engages: hold the tightened angle, with up to lock_torque.
+  void engage() {
+    btMultiBodyJointMotor& motor = *physics_.valve_motor;
+    motor.setPositionTarget(btScalar(tightened), btScalar(0.2));
+    motor.setVelocityTarget(0, 1);
+    motor.setMaxAppliedImpulse(btScalar(lock_torque * dt));
+  }
+
+  std::unique_ptr<Shapes> shapes_ = std::make_unique<Shapes>();  // outlives world_'s bodies
+  bullet::World world_{physics_config()};
+  Physics physics_;
   State state_;  // the whole instance as of the last build or control step
   long long physics_steps_ = 0;
 };
 
 static_assert(InteractiveEnvironment<ScrewValve>);
 static_assert(std::same_as<ProbeOf<ScrewValve>, ScrewValve::Probe>);
-
-// A four-phase turning gait for all three fingers at once, repeated: sweep (closed fingers
-// abduct across the prongs), open (fingers swing out, clear of the prongs), return (abduct back
-// while open), close (swing in between the prongs). `direction` +1 turns the valve clockwise
-// (tightens), -1 counter-clockwise. At 4 rad/s an abduction stroke outlasts its phase, so the
-// phases blend; the valve turns 180 degrees in about 18 control steps.
-class ScrewValveGait {
- public:
-  static constexpr int phases = 4;
-  static constexpr double sweep = 0.45;                   // abduction amplitude (rad)
-  static constexpr double closed[2] = {0.25, -0.2};       // proximal, distal flexion (rad)
-  static constexpr double opened[2] = {-0.55, 0.0};
-
-  // The joint targets of `phase` (taken modulo the cycle) as an action.
-  static ScrewValve::Action action(int phase, int direction) {
-    const double d = direction >= 0 ? 1.0 : -1.0;
-    const int k = ((phase % phases) + phases) % phases;
-    const double abduction = (k == 0 || k == 1) ? -d * sweep : d * sweep;  // sweep, open: far end
-    const double* flexion = (k == 0 || k == 3) ? closed : opened;          // sweep, close: closed
-    std::array<double, ScrewValve::num_joints> q{};
-    for (int f = 0; f < ScrewValve::num_fingers; ++f) {
-      q[3 * f] = abduction;
-      q[3 * f + 1] = flexion[0];
-      q[3 * f + 2] = flexion[1];
-    }
-    return ScrewValve::action_for(q);
-  }
-};
-
-// The scripted task controller (GAIfO's demonstrator): the clockwise gait, open loop, with a
-// little Gaussian noise on the targets so that demonstrations vary. It needs no privileged
-// state: the gait tightens the valve from any start angle within the horizon.
-class ScrewValveExpert {
- public:
-  using World = ScrewValve;
-  using Action = World::Action;
-  explicit ScrewValveExpert(double noise = 0.03) : noise_(noise) {}
-
-  void begin_episode() { t_ = 0; }
-  Action act(const World&, Rng& rng) {
-    Action a = ScrewValveGait::action(t_++, +1);
-    if (noise_ > 0)
-      for (int j = 0; j < World::num_joints; ++j) a[j] += Scalar(noise_ * rng.normal());
-    return a;
-  }
-
- private:
-  double noise_;
-  int t_ = 0;
-};
-
-// The paper's Manual IRF for screwing ("hand-coded unscrewing behaviour"): the gait run
-// counter-clockwise from the rest pose. A loose valve turns back by a clearly visible angle, a
-// tight one does not move. The cycle is timed to end on a sweep, so that the last frames of a
-// history show a loose valve still turning. It uses nothing but its own clock.
-class ScrewValveScriptedProbe {
- public:
-  using Observation = ScrewValve::Probe::Observation;
-  using Action = ScrewValve::Probe::Action;
-
-  void begin_episode() { t_ = 0; }
-  Action act(const Observation&, Rng&, bool /*deterministic*/) {
-    return ScrewValveGait::action(t_++ - (ScrewValve::Probe::horizon - 1), -1);
-  }
-
- private:
-  int t_ = 0;
-};
-
-static_assert(Policy<ScrewValveScriptedProbe, ScrewValve::Probe::Observation,
-                     ScrewValve::Probe::Action>);
 
 }  // namespace lirf::envs
