@@ -47,7 +47,8 @@ class TwoLanes {
  private:
   enum : int { idle, posted, done, stop };
 
-  // Spin briefly (a lane's job takes tens of microseconds), then sleep until notified.
+  // Spin briefly, because a lane's job is short next to a sleep and a wake-up, then sleep until
+  // notified.
   int await_change(int from) {
     int s = state_.load(std::memory_order_acquire);
     for (int i = 0; s == from && i < 4000; ++i) {

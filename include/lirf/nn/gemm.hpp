@@ -1,7 +1,7 @@
 #pragma once
 // The dense products of an Mlp layer without Eigen's GEMM. At layer sizes such as 64 x 64 x 100
-// Eigen repacks both operands on every call (measured here: 116-139 GFLOP/s on that product,
-// against about 200 for product() below). product(): C = L B with C's row count a compile-time
+// Eigen repacks both operands on every call, and this kernel, which packs nothing, is faster
+// (see benchmarks/README.md, 'Measured here'). product(): C = L B with C's row count a compile-time
 // multiple of the SIMD width, L column-major and read in place (a column of L is a few
 // packets), B read by broadcast, so nothing is packed. narrow_product(): outputs of 1-4 rows as
 // dot products. The summation order is fixed by the sizes alone, so results repeat run to run.

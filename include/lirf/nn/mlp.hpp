@@ -163,7 +163,8 @@ class Mlp {
         }
       }
       // A narrow layer (e.g. the critic's 1-unit output) is a matrix-vector product when
-      // written transposed; Eigen's GEMM path is slow for it.
+      // written transposed; Eigen's GEMM path is slow for it (see benchmarks/README.md,
+      // 'Measured here').
       else if constexpr (rows <= 4) dw.transpose().noalias() += am * gm.transpose();
       else dw.noalias() += gm * am.transpose();
       Eigen::Map<Vec<rows>> db(grad + bias_offset(l));

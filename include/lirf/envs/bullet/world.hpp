@@ -3,8 +3,9 @@
 //
 // bullet::World owns one Bullet dynamics world and every object put into it. It is meant to be
 // REBUILT, not patched: an environment's reset()/restore() calls rebuild() and adds its bodies
-// again from a plain state struct. DESIGN.md: an in-place reset is not bit-identical (broadphase
-// pairs and cached contacts remember the past); a fresh world is, run to run.
+// again from a plain state struct, because an in-place reset is not bit-identical (broadphase
+// pairs and cached contacts remember the past) and a fresh world is, run to run (see
+// docs/design.md, 'Physics facts the worlds rely on').
 //
 // What stays across rebuilds: the collision configuration (its memory pools) and the
 // dispatcher, which are empty and stateless once the old world's objects are removed; reusing

@@ -15,7 +15,8 @@ class WeightedBlocksScriptedProbe {
   using Observation = WeightedBlocks::Probe::Observation;
   using Action = WeightedBlocks::Probe::Action;
   // Below the centre of the bottom block; the impulse sits inside the window that topples
-  // light-based towers and leaves heavy-based ones standing (0.16-0.70 N s).
+  // light-based towers and leaves heavy-based ones standing (see docs/design.md, 'Physics facts
+  // the worlds rely on'; tests/envs/test_blocks.cpp checks that it separates them).
   static constexpr double height = 0.015, impulse = 0.35;
 
   void begin_episode() { t_ = 0; }

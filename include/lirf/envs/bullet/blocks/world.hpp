@@ -7,7 +7,8 @@
 // robot acts through a pick-and-place primitive (4-D: pick x, y; place x, y); a block's weight
 // becomes known once it has been picked ("hefting"). The IRF robot acts through a poking
 // primitive (3-D: height, direction, magnitude) that delivers a bounded impulse: a heavy-on-top
-// tower topples when its light base is poked, a heavy-at-bottom one does not (DESIGN.md).
+// tower topples when its light base is poked, a heavy-at-bottom one does not (see
+// docs/design.md, 'Physics facts the worlds rely on').
 //
 // Observation (12): per block (x, y, z, weight feature), contiguous per block, in an order drawn
 // afresh at every reset so that a block's identity is not given by its slot. Positions are in

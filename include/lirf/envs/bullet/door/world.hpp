@@ -19,12 +19,14 @@
 // paper's appendix control task). Both share everything else.
 //
 // Control: physics at 240 Hz, 12 physics steps per control step (20 Hz). These numbers are
-// chosen for learnability (SAC must solve the task in ~100-200k control steps): the hand moves
-// up to 4 cm per control step, so it reaches the knob from its start in ~10 steps; a grasped
-// knob turns up to ~34° per step, so locking from 90-180° takes 2-5 steps and overshooting
-// the ±40° window is easy. An episode is 50 control steps (the expert needs 16-18): a short
-// horizon makes LIRF's terminal reward (Eq. 2) come often enough for SAC to find it. The
-// probe gets 50 steps; gripping and pulling opens an unlocked door past 10° in 4.
+// chosen for learnability within the main job's SAC budget: the hand moves up to 4 cm per
+// control step (max_speed × control_dt), so a few steps bring it from its start to the knob; a
+// grasped knob turns up to 34° per step (max_roll_rate × control_dt), so locking from 90-180°
+// takes a handful of steps and overshooting the ±40° window is easy. An episode is 50 control
+// steps, a few times what the scripted expert needs: a short horizon makes LIRF's terminal
+// reward (Eq. 2) come often enough for SAC to find it. The probe gets as many, far more than a
+// grip and a pull need. What the expert and the scripted probe achieve: docs/worlds.md, 'Door
+// lock and door close'.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -68,8 +70,10 @@ struct DoorSpec {
   static constexpr btScalar leaf_mass = 2;
   static constexpr btScalar door_friction = btScalar(0.4);               // N·m at the hinge
   // A door stop just past the widest start, so that no door is flung wider than pi_T^0's
-  // outcomes (which the IRF trained on). With a 100° stop LIRF learned to fling the door there,
-  // where the learned probe shut it; against this one it still does, less often (README).
+  // outcomes (which the IRF trained on): a pi_T that flung the door against a wider stop found
+  // a state where the learned probe shut the door and D(o*) read "locked" (see
+  // docs/results/door_locking.md, '2026-12-12: the refreshed probe, TimeFeature,
+  // door_manual_irf').
   static constexpr btScalar max_opening = btScalar(75 * std::numbers::pi / 180);
   static constexpr btScalar closed_angle = btScalar(2 * std::numbers::pi / 180);
   static constexpr btScalar lock_slack = btScalar(0.5 * std::numbers::pi / 180);
@@ -105,7 +109,7 @@ class Door : public DoorSpec {
   //  9-11 frame position (world)     12-14 knob position (world)
   //  15-16 sin 4θ, cos 4θ of the knob: the cross looks the same every 90°.
   using Observation = Vec<17>;
-  // Hand action in [−1, 1]: velocity x, y, z (×0.8 m/s), roll rate (×6 rad/s), grip
+  // Hand action in [−1, 1]: velocity x, y, z (×0.8 m/s), roll rate (×12 rad/s), grip
   // (> 0 grasps the knob or handle within reach, < 0 releases, 0 keeps).
   using Action = Vec<5>;
   static constexpr int horizon = 50;
@@ -131,7 +135,9 @@ class Door : public DoorSpec {
     }
     // Entries 15-16 (the cross's sin 4θ, cos 4θ) read 0: the probe's job is to find out by
     // pulling, and a probe that sees the latch learns to skip the pull wherever N holds few
-    // doors that look like that, which is exactly where the task policy's outcomes go next.
+    // doors that look like that, which is exactly where the task policy's outcomes go next
+    // (see docs/results/door_locking.md, '2026-12-13: the probe no longer sees the cross; least
+    // D; time-aware task policy').
     Observation observe() const {
       Observation o = world_->observe_with(world_->handle_point());
       o[15] = 0;
@@ -168,8 +174,9 @@ class Door : public DoorSpec {
   // A task episode from the world as it is (lirf::resume: LIRF+Verify's re-perform). The probe
   // started its robot at the pull handle and left it there; the task robot comes back at its own
   // start pose, as after reset(), jittered, releasing any grasp. The door, its motion and the
-  // latch stay as they are. (Resuming with the hand wherever the probe left it, the learned
-  // pi_T mostly stood still: LIRF+Verify 0.60 on seed 1 against 0.96 with this; README.)
+  // latch stay as they are. Resumed with the hand wherever the probe left it, a state it never
+  // trained from, the learned pi_T mostly stood still (see docs/results/door_locking.md,
+  // '2026-12-13: Verify hands the world back to the task robot').
   Observation resume(Rng& rng) {
     State s = state();
     s.hand = bullet::at_rest(btTransform(btMatrix3x3::getIdentity(), jittered_start(rng)));

@@ -10,8 +10,10 @@ namespace lirf::envs {
 // A four-phase turning gait for all three fingers at once, repeated: sweep (closed fingers
 // abduct across the prongs), open (fingers swing out, clear of the prongs), return (abduct back
 // while open), close (swing in between the prongs). `direction` +1 turns the valve clockwise
-// (tightens), -1 counter-clockwise. At 4 rad/s an abduction stroke outlasts its phase, so the
-// phases blend; the valve turns 180 degrees in about 18 control steps.
+// (tightens), -1 counter-clockwise. At the servos' speed limit an abduction stroke outlasts its
+// phase, so the phases blend. How fast it tightens the valve is checked by
+// tests/envs/test_valve.cpp ("valve scripted turning gait tightens the valve from random
+// starts").
 class ScrewValveGait {
  public:
   static constexpr int phases = 4;

@@ -250,7 +250,8 @@ class ScrewValve {
   // with its motor; `s` becomes state_.
   // Each finger is its own fixed-base btMultiBody (three 3-joint chains hanging from one rigid
   // plate are the same claw as one 9-joint tree): Bullet's multibody solver costs grow with
-  // constraint rows times the body's degrees of freedom, so this is about three times cheaper.
+  // constraint rows times the body's degrees of freedom, so three small bodies cost less than
+  // one large one.
   void build(const State& s) {
     world_.rebuild();
     state_ = s;
