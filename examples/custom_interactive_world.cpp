@@ -21,15 +21,7 @@
 
 #include <Eigen/Core>
 
-#include "lirf/core/action.hpp"
-#include "lirf/core/concepts.hpp"
-#include "lirf/core/error.hpp"
-#include "lirf/core/history.hpp"
-#include "lirf/core/time_feature.hpp"
-#include "lirf/io/parse.hpp"
-#include "lirf/lirf.hpp"
-#include "lirf/reward/pipeline.hpp"
-#include "lirf/reward/verify.hpp"
+#include "lirf/lirf.hpp"  // everything but Bullet: clip_action, wrappers, SAC, the pipeline, io
 
 namespace {
 
@@ -216,7 +208,7 @@ using World = lirf::TimeFeature<lirf::History<LatchedDrawer, 4>, lirf::ProbeCloc
 using TaskSac = lirf::Sac<17, 3, lirf::Mlp<17, 64, 64, 6>, lirf::Mlp<20, 64, 64, 1>>;
 using ProbeSac = lirf::Sac<4, 1, lirf::Mlp<4, 64, 64, 2>, lirf::Mlp<5, 64, 64, 1>>;
 using Classifier = lirf::Vice<lirf::Mlp<3, 64, 64, 1>>;  // D judges one frame
-using Pipeline = lirf::Lirf<World, TaskSac, Classifier, ProbeSac>;
+using Pipeline = lirf::LirfPipeline<World, TaskSac, Classifier, ProbeSac>;
 
 long scaled(long steps, double scale) { return std::max(1L, std::lround(steps * scale)); }
 
@@ -235,7 +227,7 @@ lirf::LirfPipelineConfig config(std::uint64_t seed, double scale) {
   c.vice_steps = scaled(8'000, scale);        // stage 1: D and pi_T^0 by VICE
   c.irf_steps = scaled(3'000, scale);         // stage 3: the probe pi_R
   c.lirf_steps = scaled(15'000, scale);       // stage 4: pi_T on Eq. 2
-  c.task_sac = c.probe_sac = sac;
+  c.task = c.probe = sac;
   c.vice.classifier.batch_size = 128;
   c.vice.classifier.lr = 1e-3;
   return c;
