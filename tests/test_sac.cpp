@@ -227,16 +227,21 @@ TEST_CASE("Sac terminal transitions do not bootstrap") {
   }
 }
 
-TEST_CASE("SAC learns Pendulum to a mean return above -400 from a fixed seed") {
-  lirf::Rng rng(1);
-  lirf::Pendulum env;
-  SmallSac sac(small_config(), rng);
-  lirf::EnvReward reward;
-  lirf::train(env, sac, reward, 10000, rng);
-  lirf::Rng eval_rng(1000);
-  const auto ev = lirf::evaluate(env, sac, 10, eval_rng);
-  MESSAGE("Pendulum mean return after 10000 steps: " << ev.mean_return);
-  CHECK(ev.mean_return >= -400);
+TEST_CASE("SAC learns Pendulum to a mean return above -400 over three seeds") {
+  // Three seeds, not one: the float path (SIMD width) decides where a single run ends.
+  double sum = 0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    lirf::Rng rng(seed);
+    lirf::Pendulum env;
+    SmallSac sac(small_config(), rng);
+    lirf::EnvReward reward;
+    lirf::train(env, sac, reward, 10000, rng);
+    lirf::Rng eval_rng(1000);
+    const auto ev = lirf::evaluate(env, sac, 10, eval_rng);
+    MESSAGE("Pendulum, seed " << seed << ", mean return after 10000 steps: " << ev.mean_return);
+    sum += ev.mean_return;
+  }
+  CHECK(sum / 3 >= -400);
 }
 
 TEST_CASE("two SAC runs with the same seed give bit-identical parameters") {
