@@ -7,9 +7,9 @@
 // Rollouts sample from the policy by default: the IRF must learn to reject what the task
 // policy produces while it trains, and that is a stochastic policy. `mode` rolls out its mean
 // action (what it does when deployed); `mixed` alternates the two, so that N holds both kinds
-// of outcome. On the door, VICE's mode and its samples leave the door in different states: a
-// probe trained on only one kind misjudges the other, and LIRF then learns to produce it
-// (docs/results/door_locking.md, section "Negatives").
+// of outcome. On the door, VICE's mode and its samples leave the door in different states, so
+// a probe trained on only one kind has not seen the other; neither kind alone kept stage 4 from
+// exploiting a fixed probe (docs/results/door_locking.md, section "Negatives").
 #include <vector>
 
 #include "lirf/core/concepts.hpp"
