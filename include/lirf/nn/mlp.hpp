@@ -12,6 +12,38 @@
 
 namespace lirf {
 
+namespace mlp_detail {
+// Eigen instantiates its matrix-product glue once per pair of operand types, and Mlp's
+// fixed-size maps make every layer shape a type of its own: a translation unit holding a few
+// networks paid for that glue many times over. Where Eigen picks its GEMM at compile time
+// anyway, and the fixed sizes already rule out its small-product coefficient path (taken when
+// depth + rows + cols < EIGEN_GEMM_TO_COEFFBASED_THRESHOLD), a layer's product runs on
+// dynamic-size maps of the same memory instead: the same kernel, with blocking and the GEMV
+// fallback chosen from the same run-time sizes, so the same numbers, and the glue is
+// instantiated once. The helpers are templates only so that a translation unit that never
+// needs them does not instantiate Eigen's glue for them either.
+using DynMap = Eigen::Map<Matrix>;
+using ConstDynMap = Eigen::Map<const Matrix>;
+
+template <class Lhs, class Rhs, int FixedDims>
+inline constexpr bool shared_gemm = Eigen::internal::product_type<Lhs, Rhs>::value == Eigen::GemmProduct &&
+                                    FixedDims + 1 >= EIGEN_GEMM_TO_COEFFBASED_THRESHOLD;
+
+// dst = l r
+template <int = 0>
+void assign_product(DynMap dst, const ConstDynMap& l, const ConstDynMap& r) { dst.noalias() = l * r; }
+// dst = l^T r
+template <int = 0>
+void assign_tproduct(DynMap dst, const ConstDynMap& l, const ConstDynMap& r) {
+  dst.noalias() = l.transpose() * r;
+}
+// dst += l r^T
+template <int = 0>
+void add_product_t(DynMap dst, const ConstDynMap& l, const ConstDynMap& r) {
+  dst.noalias() += l * r.transpose();
+}
+}  // namespace mlp_detail
+
 template <int In, int... Sizes>
   requires(sizeof...(Sizes) >= 1 && In > 0 && ((Sizes > 0) && ...))
 class Mlp {
@@ -130,7 +162,11 @@ class Mlp {
       if constexpr (hidden) z = z.cwiseMax(Scalar(0));
     } else {
       // A thin input (e.g. a 3-D observation) gains nothing from GEMM blocking and packing.
+      using W = decltype(weight_at<l>(p));
       if constexpr (depth <= 8) z.noalias() = weight_at<l>(p).lazyProduct(a);
+      else if constexpr (mlp_detail::shared_gemm<W, Matrix, rows + depth>)
+        mlp_detail::assign_product({z.data(), rows, x.cols()}, {p + weight_offset(l), rows, depth},
+                                   {a.data(), depth, x.cols()});
       else z.noalias() = weight_at<l>(p) * a;
       z.colwise() += bias_at<l>(p);
       if constexpr (hidden) z = z.cwiseMax(Scalar(0));
@@ -165,6 +201,8 @@ class Mlp {
       // A narrow layer (e.g. the critic's 1-unit output) is a matrix-vector product when
       // written transposed; Eigen's GEMM path is slow for it.
       else if constexpr (rows <= 4) dw.transpose().noalias() += am * gm.transpose();
+      else if constexpr (mlp_detail::shared_gemm<decltype(gm), decltype(am.transpose()), rows + depth>)
+        mlp_detail::add_product_t({dw.data(), rows, depth}, {g, rows, b}, {a, depth, b});
       else dw.noalias() += gm * am.transpose();
       Eigen::Map<Vec<rows>> db(grad + bias_offset(l));
       for (Eigen::Index j = 0; j < b; ++j) db += Eigen::Map<const Vec<rows>>(g + j * rows);
@@ -175,7 +213,11 @@ class Mlp {
       if constexpr (gemm::enabled && depth % gemm::width == 0) {
         gemm::product<depth>(transposed<l>(p, c), depth, rows, g, 1, rows, b, gemm::ReluGateOut{d, depth, a});
       } else {
-        Eigen::Map<Batch<depth>>(d, depth, b).noalias() = weight_at<l>(p).transpose() * gm;
+        using Wt = decltype(weight_at<l>(p).transpose());
+        if constexpr (mlp_detail::shared_gemm<Wt, decltype(gm), rows + depth>)
+          mlp_detail::assign_tproduct({d, depth, b}, {p + weight_offset(l), rows, depth}, {g, rows, b});
+        else
+          Eigen::Map<Batch<depth>>(d, depth, b).noalias() = weight_at<l>(p).transpose() * gm;
         relu_gate(a, d, depth * b);
       }
       backward_layer<l - 1, DxRows>(p, x, b, c, d, grad, dx);
@@ -191,7 +233,11 @@ class Mlp {
         }
         gemm::product<DxRows>(wt, DxRows, rows, g, 1, rows, b, gemm::PlainOut<false>{dx, DxRows});
       } else {
-        Eigen::Map<Batch<DxRows>>(dx, DxRows, b).noalias() = Eigen::Map<const Mat<rows, DxRows>>(w).transpose() * gm;
+        const Eigen::Map<const Mat<rows, DxRows>> wm(w);
+        if constexpr (mlp_detail::shared_gemm<decltype(wm.transpose()), decltype(gm), rows + DxRows>)
+          mlp_detail::assign_tproduct({dx, DxRows, b}, {w, rows, DxRows}, {g, rows, b});
+        else
+          Eigen::Map<Batch<DxRows>>(dx, DxRows, b).noalias() = wm.transpose() * gm;
       }
     }
   }
