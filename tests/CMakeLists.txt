@@ -70,6 +70,7 @@ if(TARGET lirf::envs)
   # envs is optional: a core-only consumer finds an installed lirf where Bullet cannot be found.
   add_test(NAME package_without_bullet
     COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DBIN=${PROJECT_BINARY_DIR}
-            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package_without_bullet -P ${CMAKE_CURRENT_SOURCE_DIR}/package/without_bullet.cmake)
+            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package_without_bullet
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/package/without_bullet.cmake)
   set_tests_properties(package_without_bullet PROPERTIES LABELS package)
 endif()
