@@ -4,6 +4,17 @@ function(lirf_example name)
   lirf_own_target(${name})
 endfunction()
 
+# The commit the examples are built from, for the results they write (build_info.hpp). Only this
+# one small file recompiles when the commit changes.
+set(_build_info ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp)
+add_custom_target(lirf_build_info_source
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${_build_info}
+          -P ${PROJECT_SOURCE_DIR}/cmake/lirfGitCommit.cmake
+  BYPRODUCTS ${_build_info}
+  COMMENT "Recording the commit the examples are built from")
+add_library(lirf_build_info STATIC ${_build_info})
+add_dependencies(lirf_build_info lirf_build_info_source)
+
 lirf_example(pendulum_sac pendulum_sac.cpp)
 lirf_example(custom_env custom_env.cpp)
 # The template for a world of your own: an aliased toy world through the whole pipeline.

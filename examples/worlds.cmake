@@ -1,9 +1,24 @@
 lirf_example(worlds_tour worlds_tour.cpp)
 target_link_libraries(worlds_tour PRIVATE lirf::envs)
 
-# The main job: LIRF on the door.
-lirf_example(door_locking door_locking.cpp)
-target_link_libraries(door_locking PRIVATE lirf::envs)
+# The paper's experiments, each a short program on the protocol (lirf/experiment/): the main
+# job (LIRF on the door), the door-closing control task, block stacking, valve screwing.
+foreach(_exp door_locking door_closing valve_screwing block_stacking)
+  lirf_example(${_exp} ${_exp}.cpp)
+  target_link_libraries(${_exp} PRIVATE lirf::envs lirf_build_info)
+endforeach()
+# The blocks with a D that sees hefted weights, for one measurement (docs/results/block_stacking.md);
+# built on request: cmake --build build --target block_stacking_weighed block_stacking_weighed_hefted
+foreach(_variant 1 2)
+  set(_t block_stacking_weighed)
+  if(_variant EQUAL 2)
+    set(_t block_stacking_weighed_hefted)
+  endif()
+  add_executable(${_t} EXCLUDE_FROM_ALL block_stacking.cpp)
+  target_compile_definitions(${_t} PRIVATE LIRF_BLOCKS_VARIANT=${_variant})
+  target_link_libraries(${_t} PRIVATE lirf::lirf lirf::envs lirf_build_info)
+  lirf_own_target(${_t})
+endforeach()
 
 # The Manual IRF baseline on the time-aware door, from door_locking's D.
 lirf_example(door_manual_irf door_manual_irf.cpp)
@@ -18,19 +33,23 @@ if(LIRF_BUILD_TESTS)
     COMMAND door_locking --fresh --scale 0.01 --out ${_smoke})
   set_tests_properties(example_door_locking_smoke PROPERTIES
     LABELS example FIXTURES_SETUP door_checkpoint PASS_REGULAR_EXPRESSION "door_locking vice=[0-9.]+ lirf=")
-  # Four frames are the other instantiation (its own networks' shapes); a third is refused.
-  add_test(NAME example_door_locking_four_frames_smoke
-    COMMAND door_locking --fresh --scale 0.005 --frames 4 --out ${CMAKE_CURRENT_BINARY_DIR}/smoke_door_locking_4)
-  set_tests_properties(example_door_locking_four_frames_smoke PROPERTIES
-    LABELS example PASS_REGULAR_EXPRESSION "door_locking vice=[0-9.]+ lirf=")
-  add_test(NAME example_door_locking_rejects_three_frames
-    COMMAND door_locking --frames 3 --out ${CMAKE_CURRENT_BINARY_DIR}/smoke_door_locking_3)
-  set_tests_properties(example_door_locking_rejects_three_frames PROPERTIES
-    LABELS example WILL_FAIL TRUE)
-  add_test(NAME example_door_locking_names_the_bad_frames
-    COMMAND door_locking --frames 3 --out ${CMAKE_CURRENT_BINARY_DIR}/smoke_door_locking_3)
-  set_tests_properties(example_door_locking_names_the_bad_frames PROPERTIES
-    LABELS example PASS_REGULAR_EXPRESSION "^door_locking: --frames must be 2 or 4 \\(got 3\\)")
+  add_test(NAME example_door_locking_names_a_bad_value
+    COMMAND door_locking --scale 0 --out ${CMAKE_CURRENT_BINARY_DIR}/smoke_door_locking_bad)
+  set_tests_properties(example_door_locking_names_a_bad_value PROPERTIES
+    LABELS example PASS_REGULAR_EXPRESSION "^door_locking: --scale must be in \\[1e-06, 100\\] \\(got 0\\)")
+  add_test(NAME example_door_locking_refuses_an_unknown_option
+    COMMAND door_locking --frames 4 --out ${CMAKE_CURRENT_BINARY_DIR}/smoke_door_locking_bad)
+  set_tests_properties(example_door_locking_refuses_an_unknown_option PROPERTIES
+    LABELS example PASS_REGULAR_EXPRESSION "^door_locking: unknown option \\(--help lists them\\) \\(got --frames\\)")
+  # The other experiments at a smoke budget, with every baseline (ten evaluation episodes: the
+  # evaluation, Verify's ten iterations above all, would otherwise be most of the time).
+  foreach(_exp door_closing valve_screwing block_stacking)
+    add_test(NAME example_${_exp}_smoke
+      COMMAND ${_exp} --fresh --scale 0.02 --episodes 10 --gt --gaifo --manual-irf
+              --out ${CMAKE_CURRENT_BINARY_DIR}/smoke_${_exp})
+    set_tests_properties(example_${_exp}_smoke PROPERTIES LABELS example
+      PASS_REGULAR_EXPRESSION "${_exp} vice=[0-9.]+ lirf=[0-9.]+ lirf_verify=[0-9.]+ irf_accuracy=[0-9.]+ gaifo=[0-9.]+ manual_irf=[0-9.]+ gt=[0-9.]+ threshold=[0-9.]+ lirf_verify_calibrated=[0-9.]+ irf_accuracy_calibrated=[0-9.]+ seconds=[0-9]+")
+  endforeach()
   add_test(NAME example_door_manual_irf_smoke
     COMMAND door_manual_irf --checkpoint ${_smoke}/door_locking.ckpt --steps 300)
   set_tests_properties(example_door_manual_irf_smoke PROPERTIES

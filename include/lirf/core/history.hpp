@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "lirf/core/concepts.hpp"
+#include "lirf/core/extension.hpp"
 
 namespace lirf {
 
@@ -71,6 +72,22 @@ class History {
 
   Env env_;
   Observation stack_ = Observation::Zero();
+};
+
+// A policy written for single frames, driving a History<..., H> view: it sees the newest frame
+// (e.g. a world's scripted probe acting in the probe view of History<World, H>).
+template <class P, int H>
+  requires(H >= 1)
+struct OnNewestFrame {
+  static constexpr int frame_dim = dim_v<typename P::Observation>;
+  using Observation = Vec<H * frame_dim>;
+  using Action = typename P::Action;
+  P policy;
+
+  Action act(const Observation& o, Rng& rng, bool deterministic) {
+    return policy.act(o.template head<frame_dim>(), rng, deterministic);
+  }
+  void begin_episode() { lirf::begin_episode(policy); }
 };
 
 }  // namespace lirf

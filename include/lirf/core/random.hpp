@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <numbers>
 #include <random>
+#include <string_view>
 
 #include "lirf/core/error.hpp"
 
@@ -52,5 +53,20 @@ class Rng {
   double spare_ = 0.0;
   bool has_spare_ = false;
 };
+
+// The seed of the stream called `name` in a run seeded with `seed` (e.g. "gaifo", "eval"): a
+// programme draws each of its parts from its own stream, so adding a part or drawing more in one
+// changes no other part's numbers. FNV-1a of the name, then SplitMix64's finaliser of the sum.
+inline std::uint64_t derive_seed(std::uint64_t seed, std::string_view name) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (const char c : name) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ull;
+  }
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (h | 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
 
 }  // namespace lirf

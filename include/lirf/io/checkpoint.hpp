@@ -131,8 +131,8 @@ inline std::string shape_text(std::int64_t rows, std::int64_t cols) {
 // is never reached the destructor removes the temporary, so failures leave no debris.
 class AtomicFile {
  public:
-  explicit AtomicFile(const std::filesystem::path& target)
-      : where_("CheckpointWriter::write(" + target.string() + ")"), target_(target) {
+  explicit AtomicFile(const std::filesystem::path& target, std::string where = {})
+      : where_(where.empty() ? "CheckpointWriter::write(" + target.string() + ")" : std::move(where)), target_(target) {
     if (target_.filename().empty()) throw Error(where_, "path has no file name", target_.string());
     // Same directory as the target: rename is atomic only within one file system.
     static std::atomic<unsigned> counter{0};

@@ -21,10 +21,15 @@
 
 namespace lirf {
 
+// truncate starts the file afresh; append continues a file whose header row is this one (a
+// resumed run's curves), or starts it if there is none.
+enum class CsvMode { truncate, append };
+
 class CsvWriter {
  public:
-  // Creates the parent directories and truncates `path`, then writes the header row.
-  CsvWriter(const std::filesystem::path& path, std::vector<std::string> columns)
+  // Creates the parent directories and opens `path`: truncated, or for appending after a
+  // header that must be exactly this one (else lirf::Error, the file untouched).
+  CsvWriter(const std::filesystem::path& path, std::vector<std::string> columns, CsvMode mode = CsvMode::truncate)
       : where_("CsvWriter(" + path.string() + ")"), path_(path), columns_(columns.size()) {
     if (columns.empty()) throw Error(where_, "needs at least one column", "0");
     if (path.has_parent_path()) {
@@ -32,16 +37,25 @@ class CsvWriter {
       std::filesystem::create_directories(path.parent_path(), ec);
       if (ec) throw Error(where_, "cannot create directory " + path.parent_path().string(), ec.message());
     }
-    errno = 0;
-    out_.open(path, std::ios::out | std::ios::trunc | std::ios::binary);
-    if (!out_.is_open())
-      throw Error(where_, "cannot open for writing", errno ? std::error_code(errno, std::system_category()).message() : "");
     std::string line;
     for (std::size_t k = 0; k < columns.size(); ++k) {
       if (k) line += ',';
       append_field(line, columns[k]);
     }
-    emit(line);
+    bool has_header = false;
+    if (mode == CsvMode::append) {
+      std::ifstream in(path, std::ios::binary);
+      std::string first;
+      if (in && std::getline(in, first)) {
+        if (first != line) throw Error(where_, "cannot append: its header is not " + line, first);
+        has_header = true;
+      }
+    }
+    errno = 0;
+    out_.open(path, std::ios::out | std::ios::binary | (mode == CsvMode::append ? std::ios::app : std::ios::trunc));
+    if (!out_.is_open())
+      throw Error(where_, "cannot open for writing", errno ? std::error_code(errno, std::system_category()).message() : "");
+    if (!has_header) emit(line);
   }
 
   void row(std::span<const double> values) {

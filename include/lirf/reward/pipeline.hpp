@@ -86,6 +86,9 @@ struct LirfStageConfig {
   long lirf_steps = 100'000;         // stage 4, environment steps
   TaskRewardConfig task_reward;      // Eq. 2 and its Judge
   IrfRefreshConfig irf_refresh;      // stage 4: pi_R keeps learning on pi_T's outcomes (off: every = 0)
+  // Alg. 1 as printed fine-tunes pi_T^0, and so do the blocks and valve tasks; the door task
+  // starts from scratch, which measured better there (docs/results/door_locking.md, section
+  // "From scratch or fine-tuned"). A world-specific finding, so the default stays the paper's.
   LirfStart start = LirfStart::fine_tune;
   std::uint64_t seed = 1;
 
@@ -236,6 +239,10 @@ template <InteractiveEnvironment Env, class TaskAgent = DefaultTaskSac<Env>, cla
            SerializableState<typename Env::State>
 class LirfPipeline {
  public:
+  using World = Env;
+  using TaskAgentType = TaskAgent;
+  using ProbeAgentType = ProbeAgent;
+  using ViceType = ViceT;
   using State = typename Env::State;
   using ClassifierType = std::remove_cvref_t<decltype(std::declval<const ViceT&>().classifier())>;
   static constexpr bool learned_probe = PipelineAgentFor<ProbeAgent, ProbeOf<Env>>;
@@ -333,9 +340,10 @@ class LirfPipeline {
     done_ = Stage::lirf;
   }
 
-  // Runs the stages not yet done; with a path, saves a checkpoint after each one.
-  void run(const std::filesystem::path& checkpoint = {}) {
-    while (done_ != Stage::lirf) {
+  // Runs the stages not yet done, up to and including `until`; with a path, saves a checkpoint
+  // after each one.
+  void run(const std::filesystem::path& checkpoint = {}, Stage until = Stage::lirf) {
+    while (done_ < until) {
       switch (done_) {
         case Stage::none: run_vice(); break;
         case Stage::vice: run_negatives(); break;

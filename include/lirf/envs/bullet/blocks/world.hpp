@@ -69,7 +69,10 @@ class WeightedBlocks {
   using State = WeightedBlocksState;
 
   // ---- the IRF's view: the same world, poked ----------------------------------------------
-  // Its observation is the task observation, so the task's success classifier judges it.
+  // Its observation is the task observation without the weights (every w reads -1): the poking
+  // robot has hefted nothing, and a probe that saw the task robot's hefted weights could learn
+  // to tell its negatives (built by a robot, weights shown) from its presented positives
+  // (nothing picked) without poking at all.
   class Probe {
    public:
     using Observation = WeightedBlocks::Observation;
@@ -80,9 +83,13 @@ class WeightedBlocks {
     explicit Probe(WeightedBlocks& world) : world_(&world) {}
     // The poker holds no state between pokes: there is no robot to move back, and the blocks
     // stay as they are.
-    Observation reset(Rng&) { return world_->observe(); }
-    Step<Observation> step(const Action& a) { return world_->poke(a); }
-    Observation observe() const { return world_->observe(); }
+    Observation reset(Rng&) { return world_->frame(); }
+    Step<Observation> step(const Action& a) {
+      Step<Observation> s = world_->poke(a);
+      s.observation = world_->frame();
+      return s;
+    }
+    Observation observe() const { return world_->frame(); }
     WeightedBlocks& world() const { return *world_; }
 
    private:
@@ -147,6 +154,16 @@ class WeightedBlocks {
     return o;
   }
 
+  // The classifier's frame (lirf::frame), also what the probe sees: the observation with every
+  // weight feature -1. A camera sees where the blocks are, not what they weigh; a D that saw
+  // hefted weights would tell a heavy block on top from a single frame, and the task would need
+  // no interaction (docs/results/block_stacking.md measures it).
+  Observation frame() const {
+    Observation o = observe();
+    for (int k = 0; k < num_blocks; ++k) o[4 * k + 3] = Scalar(-1);
+    return o;
+  }
+
   // Between primitives the world is at rest and state_ is its exact record: captured once
   // after settling, or what was restored.
   State state() const { return state_; }
@@ -166,14 +183,18 @@ class WeightedBlocks {
   // A standing tower of three in any order (what a poke can topple).
   bool standing() const { return tower(state()).has_value(); }
 
-  // The user's actionable positive example: a heavy-at-bottom tower.
-  State sample_success(Rng& rng) const { return sample_tower(rng, 0); }
+  // Which weights a sampled tower shows. `presented`: a tower put in front of the robot, which
+  // has picked none of its blocks (every weight feature -1), as the paper's positives are.
+  // `hefted`: a tower the robot built itself, whose upper two blocks it has picked and whose
+  // base only half of the time (a single frame then shows whether a heavy block is on top).
+  enum class TowerWeights { presented, hefted };
+
+  // The user's actionable positive example: a heavy-at-bottom tower, presented.
+  State sample_success(Rng& rng) const { return sample_tower(rng, 0, TowerWeights::presented); }
 
   // A freshly stacked tower with the heavy block at `heavy_level` (0 = bottom), anywhere in the
-  // tray, each block a few millimetres off the axis and at a random yaw. Weight features are
-  // those of a tower the robot built itself: the upper two blocks have been picked, the base
-  // block only half of the time.
-  State sample_tower(Rng& rng, int heavy_level) const {
+  // tray, each block a few millimetres off the axis and at a random yaw, showing `weights`.
+  State sample_tower(Rng& rng, int heavy_level, TowerWeights weights = TowerWeights::hefted) const {
     require(heavy_level >= 0 && heavy_level < num_blocks, "WeightedBlocks::sample_tower",
             "heavy_level must be 0, 1 or 2", heavy_level);
     State s;
@@ -192,7 +213,9 @@ class WeightedBlocks {
       const double y = y0 + (l ? rng.uniform(-jitter, jitter) : 0.0);
       s.blocks[b] = upright(x, y, half + 2 * half * l,
                             rng.uniform(-std::numbers::pi / 4, std::numbers::pi / 4));
-      s.revealed[b] = l > 0 || rng.bernoulli(0.5);
+      // Drawn for the base whatever `weights` says, so that both kinds share their poses.
+      const bool base_hefted = l == 0 && rng.bernoulli(0.5);
+      s.revealed[b] = weights == TowerWeights::hefted && (l > 0 || base_hefted);
     }
     return s;
   }

@@ -13,7 +13,8 @@
 // Observation (11): the 9 joint angles (rad), then the valve angle modulo 90 degrees encoded as
 // (sin 4 theta, cos 4 theta): a 4-prong valve looks the same every quarter turn, so a tight valve
 // (theta = 180 degrees) looks exactly like an untouched one (theta = 0). Only a history of
-// observations (lirf::History) or an interaction tells them apart.
+// observations (lirf::History) or an interaction tells them apart. The classifier's frame is the
+// valve part alone (frame()).
 //
 // Every control step starts from a Bullet world freshly built from state(), so restore(s)
 // followed by the same actions replays bit for bit.
@@ -114,6 +115,12 @@ class ScrewValve {
     }
     return s;
   }
+
+  // The classifier's frame (lirf::frame): the valve as seen, (sin 4 theta, cos 4 theta), without
+  // the claw. Where the claw happens to be says nothing about the screw, and judging it would
+  // make D(o*) depend on where a probe leaves the fingers.
+  using Frame = Vec<2>;
+  Frame frame() const { return observe().template tail<2>(); }
 
   Observation observe() const {
     Observation o;

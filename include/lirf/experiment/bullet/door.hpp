@@ -1,0 +1,122 @@
+#pragma once
+// The paper's door experiments on the bundled Bullet door, as tasks for run_experiment
+// (protocol.hpp): DoorLockingTask (the main job, examples/door_locking) and DoorClosingTask
+// (the appendix's fully observed control task, examples/door_closing).
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "lirf/core/history.hpp"
+#include "lirf/core/time_feature.hpp"
+#include "lirf/envs/bullet/door.hpp"
+#include "lirf/experiment/protocol.hpp"
+
+namespace lirf {
+
+namespace door_task_detail {
+// Both policies see the last two frames; the task policy also the time left, so that the reward
+// Eq. 2 pays at T is Markov; the probe not (ProbeClock::none).
+template <class Door>
+using World = TimeFeature<History<Door, 2>, ProbeClock::none>;
+
+template <class Door>
+LirfPipelineConfig config(const ExperimentOptions& o) {
+  LirfPipelineConfig c;
+  c.positives = 110;  // the paper's door used 110 actionable positives
+  c.vice_steps = scaled(60'000, o.scale);
+  c.negatives = 200;
+  // N from pi_T^0's mode (it closes the door: pi_R learns to pull) and its samples (mostly open
+  // doors: pi_R learns not to shut them, or LIRF would learn to leave doors open for it to shut).
+  c.negative_rollouts = NegativeRollouts::mixed;
+  c.irf_steps = scaled(40'000, o.scale);  // 800 probe episodes
+  // Stage 4 is most of the run. Whether pi_T finds the latch turn is largely a matter of steps,
+  // so it gets many of them at half SAC's batch, for about the time fewer steps at the full
+  // batch took (docs/results/door_locking.md, section "Stage 4 budget and batch").
+  c.lirf_steps = scaled(800'000, o.scale);
+  // pi_T starts from scratch (fine-tuned, it lost pi_T^0's door closing), and a copy of pi_R
+  // keeps learning on pi_T's outcomes so that pi_T cannot settle on states the stage-3 pi_R
+  // misjudges (irf_refresh.hpp; docs/results/door_locking.md, sections "From scratch or
+  // fine-tuned" and "IRF refresh").
+  c.start = LirfStart::from_scratch;
+  // D* is the least D over the probe's frames: a learned pi_R sometimes pulls an unlocked door
+  // open and pushes it shut again (--verdict final gives the paper's D(o*)).
+  c.task_reward.judge.verdict = IrfVerdict::least;
+  c.irf_refresh.every = 10;   // task episodes between refreshes
+  c.irf_refresh.steps = 100;  // two probe episodes each: 0.2 probe steps per task step
+  c.irf_refresh.recent = 200;
+  c.task.buffer_size = std::max(c.vice_steps, c.lirf_steps);
+  c.task.learning_starts = 1000;
+  // Stage 4's SAC: pi_T^0's with a batch of 128. Half the batch halves the update, which is most
+  // of stage 4, and seeds that had not found the turn at the full batch found it with the
+  // smaller one (docs/results/door_locking.md, section "Stage 4 budget and batch").
+  c.lirf_task = c.task;
+  c.lirf_task->batch_size = 128;
+  c.probe.buffer_size = c.irf_steps;
+  c.probe.learning_starts = 1000;
+  return c;
+}
+
+// GAIfO's demonstrator: the scripted expert on the raw door under the wrappers.
+template <class Door>
+struct Expert {
+  envs::DoorLockExpert expert;
+  typename World<Door>::Action operator()(const World<Door>& w, Rng& rng) const {
+    return expert.act(w.base().base(), rng);
+  }
+};
+}  // namespace door_task_detail
+
+// Where pi_T leaves the door (ground truth, evaluation only). The knob looks the same every 90°,
+// so a latch a quarter turn before the window (or past it) looks locked to pi_T: the counts by
+// quarter say whether it failed to close the door or did not know how far it had turned. They
+// are taken at the end of the LIRF evaluation's own episodes, so `locked` is its success count.
+struct LatchOutcomes {
+  int episodes = 0, locked = 0, open = 0;
+  int quarter[5] = {};  // closed, not locked: latch nearest -180°, -90°, 0° (window's edge), 90°, 180°
+
+  template <class World>
+  void operator()(const World& world, const EvaluationEpisode&) {
+    const auto& door = world.base().base();
+    ++episodes;
+    if (door.locked()) ++locked;
+    else if (!door.door_closed()) ++open;
+    else ++quarter[2 + static_cast<int>(std::lround(door.latch_angle() / (std::numbers::pi / 2)))];
+  }
+  std::string markdown() const {
+    return "| LIRF, where pi_T leaves the door (the same " + std::to_string(episodes) + " episodes) | locked " +
+           std::to_string(locked) + ", open " + std::to_string(open) + "; closed with the latch a quarter short " +
+           std::to_string(quarter[3]) + ", at the window's edge " + std::to_string(quarter[2]) +
+           ", a quarter past " + std::to_string(quarter[1]) + ", half a turn off " +
+           std::to_string(quarter[0] + quarter[4]) + " |\n";
+  }
+};
+
+struct DoorLockingTask {
+  using World = door_task_detail::World<envs::DoorLock>;
+  using Pipeline = LirfPipeline<World>;
+  static constexpr const char* name = "door_locking";
+  static Pipeline::Config config(const ExperimentOptions& o) { return door_task_detail::config<envs::DoorLock>(o); }
+  using Expert = door_task_detail::Expert<envs::DoorLock>;
+  using ScriptedProbe = OnNewestFrame<envs::DoorLockScriptedProbe, 2>;
+  using Outcomes = LatchOutcomes;
+};
+
+// The appendix's control task: success is a closed door, which the single-frame D sees, so VICE
+// alone should solve it and LIRF should not lose it. The door's settings at a quarter of its
+// stage-4 budget.
+struct DoorClosingTask {
+  using World = door_task_detail::World<envs::DoorClose>;
+  using Pipeline = LirfPipeline<World>;
+  static constexpr const char* name = "door_closing";
+  static Pipeline::Config config(const ExperimentOptions& o) {
+    LirfPipelineConfig c = door_task_detail::config<envs::DoorClose>(o);
+    c.lirf_steps = scaled(200'000, o.scale);
+    c.task.buffer_size = std::max(c.vice_steps, c.lirf_steps);
+    c.lirf_task->buffer_size = c.task.buffer_size;
+    return c;
+  }
+  using Expert = door_task_detail::Expert<envs::DoorClose>;
+  using ScriptedProbe = OnNewestFrame<envs::DoorLockScriptedProbe, 2>;
+};
+
+}  // namespace lirf

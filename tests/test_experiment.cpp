@@ -1,0 +1,175 @@
+// The experiment protocol (lirf/experiment/): its run directory, resuming, and its errors, on the
+// toy MiniDoor task (what it learns is not checked here; test_reward_learning.cpp does that).
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "lirf/experiment/program.hpp"
+#include "support/reward_fixtures.hpp"
+
+namespace {
+
+using namespace reward_test;
+
+// A task of the kind the bundled programs define, on the toy world: the tiny pipeline, a
+// scripted probe for Manual IRF, and an expert for GAIfO that shuts the door and turns the
+// latch back towards the window.
+struct MiniDoorTask {
+  using Pipeline = TinyLirf;
+  static constexpr const char* name = "mini_door";
+  static Pipeline::Config config(const lirf::ExperimentOptions& o) {
+    auto c = tiny_pipeline();
+    c.vice_steps = lirf::scaled(c.vice_steps, o.scale);
+    c.irf_steps = lirf::scaled(c.irf_steps, o.scale);
+    c.lirf_steps = lirf::scaled(c.lirf_steps, o.scale);
+    return c;
+  }
+  using ScriptedProbe = lirf::OnNewestFrame<PullProbe, 4>;
+  struct Expert {
+    World::Action operator()(const World&, lirf::Rng&) const { return World::Action(1, -1); }
+  };
+};
+static_assert(lirf::ExperimentTask<MiniDoorTask>);
+
+std::string bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  REQUIRE(in);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+lirf::ExperimentOptions options(const fs::path& out) {
+  lirf::ExperimentOptions o;
+  o.out = out;
+  o.episodes = 8;
+  o.threads = 1;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("an experiment writes its run directory, and the same seed writes the same bytes") {
+  TempDir dir("experiment_same");
+  const auto a = lirf::run_experiment<MiniDoorTask>(options(dir.path / "a"));
+  const auto b = lirf::run_experiment<MiniDoorTask>(options(dir.path / "b"));
+  for (const char* f : {"results.md", "results.json", "curves.csv", "mini_door.ckpt"})
+    CHECK_MESSAGE(bytes(dir.path / "a" / f) == bytes(dir.path / "b" / f), f);
+  CHECK(fs::exists(dir.path / "a" / "times.json"));
+  // Times are only in times.json and in the summary line's last field.
+  CHECK(bytes(dir.path / "a" / "results.json").find("seconds") == std::string::npos);
+  CHECK(bytes(dir.path / "a" / "results.md").find("seconds") == std::string::npos);
+  auto without_seconds = [](std::string s) { return s.substr(0, s.rfind(" seconds=")); };
+  CHECK(without_seconds(lirf::summary_line(a)) == without_seconds(lirf::summary_line(b)));
+  CHECK(lirf::summary_line(a).rfind("mini_door vice=", 0) == 0);
+  CHECK(contains(lirf::summary_line(a), " gaifo=- manual_irf=- gt=- "));
+  const std::string json = bytes(dir.path / "a" / "results.json");
+  CHECK(contains(json, "\"schema\": \"lirf-experiment-1\""));
+  CHECK(contains(json, "\"seed\": 1,"));  // the options' seed, not the task config's
+}
+
+TEST_CASE("a run killed after a stage resumes to the same bytes as an uninterrupted one") {
+  TempDir dir("experiment_resume");
+  lirf::run_experiment<MiniDoorTask>(options(dir.path / "whole"));
+  auto cut = options(dir.path / "cut");
+  cut.until = lirf::Stage::irf;  // as if killed during stage 4: its checkpoint holds stages 1-3
+  lirf::run_experiment<MiniDoorTask>(cut);
+  {
+    // A kill also leaves rows written after the last checkpoint: a whole stage-4 row (it will be
+    // written again) and a torn one (no line end).
+    std::ofstream curve(dir.path / "cut" / "curves.csv", std::ios::app | std::ios::binary);
+    curve << "4,1,3,0.5\n4,2,1";
+  }
+  lirf::run_experiment<MiniDoorTask>(options(dir.path / "cut"));
+  for (const char* f : {"results.md", "results.json", "curves.csv", "mini_door.ckpt"})
+    CHECK_MESSAGE(bytes(dir.path / "whole" / f) == bytes(dir.path / "cut" / f), f);
+}
+
+TEST_CASE("a resumed run keeps the earlier stages' curve rows") {
+  TempDir dir("experiment_curves");
+  auto cut = options(dir.path);
+  cut.until = lirf::Stage::vice;
+  lirf::run_experiment<MiniDoorTask>(cut);
+  const std::string after_vice = bytes(dir.path / "curves.csv");
+  REQUIRE(contains(after_vice, "\n1,"));
+  lirf::run_experiment<MiniDoorTask>(options(dir.path));
+  const std::string all = bytes(dir.path / "curves.csv");
+  CHECK(all.rfind(after_vice, 0) == 0);  // stage 1's rows first, unchanged
+  CHECK(contains(all, "\n3,"));
+  CHECK(contains(all, "\n4,"));
+}
+
+TEST_CASE("baselines and the lambda ablation run and change no other figure") {
+  TempDir dir("experiment_baselines");
+  auto plain = options(dir.path / "plain");
+  auto more = options(dir.path / "more");
+  more.gt_state = more.gaifo = more.manual_irf = true;
+  more.lambdas = {0, 1000};
+  const auto p = lirf::run_experiment<MiniDoorTask>(plain);
+  const auto m = lirf::run_experiment<MiniDoorTask>(more);
+  CHECK(m.gt_state.has_value());
+  CHECK(m.gaifo.has_value());
+  CHECK(m.manual_irf.has_value());
+  REQUIRE(m.lambda_ablation.size() == 2);
+  CHECK(m.lambda_ablation[1].lambda == 1000);
+  CHECK(m.vice == p.vice);
+  CHECK(m.lirf == p.lirf);
+  CHECK(m.verify.success_rate == p.verify.success_rate);
+  CHECK(m.irf.accuracy == p.irf.accuracy);
+  CHECK(m.gaifo_demonstrations == m.irf_report.positive_episodes);
+}
+
+TEST_CASE("an unwritable result is an error naming its path") {
+  TempDir dir("experiment_unwritable");
+  fs::create_directories(dir.path / "results.md" / "in_the_way");  // a directory where the file goes
+  const std::string e = error_text([&] { lirf::run_experiment<MiniDoorTask>(options(dir.path)); });
+  CHECK(contains(e, (dir.path / "results.md").string()));
+}
+
+TEST_CASE("experiment options are checked") {
+  auto o = options("");
+  o.lambdas = {10};
+  CHECK(contains(error_text([&] { o.validate(); }), "needs a run directory"));
+  o = options("x");
+  o.scale = 0;
+  CHECK(contains(error_text([&] { o.validate(); }), "scale must be in (0, 100] (got 0)"));
+  o = options("x");
+  o.until = lirf::Stage::none;
+  CHECK(contains(error_text([&] { o.validate(); }), "until must be a stage"));
+  CHECK(contains(error_text([] { lirf::scaled(1'000'000, 1e12); }), "too large"));
+}
+
+TEST_CASE("the option parser names the option and the value") {
+  lirf::ExperimentOptions o;
+  std::string out, lambdas;
+  lirf::CommandLine cli("prog", "a test");
+  lirf::declare_experiment_options(cli, o, out, lambdas);
+  auto parse = [&](std::vector<const char*> args) {
+    args.insert(args.begin(), "prog");
+    return error_text([&] { cli.parse(static_cast<int>(args.size()), args.data()); });
+  };
+  CHECK(parse({"--scale", "abc"}) == "prog: --scale needs a number (got abc)");
+  CHECK(parse({"--scale", "inf"}) == "prog: --scale must be finite (got inf)");
+  CHECK(parse({"--threads", "0"}) == "prog: --threads must be in [1, 2] (got 0)");
+  CHECK(parse({"--seed", "1e23"}) == "prog: --seed needs an integer (got 1e23)");
+  CHECK(parse({"--bogus"}) == "prog: unknown option (--help lists them) (got --bogus)");
+  CHECK(parse({"--out"}) == "prog: --out needs a value");
+  CHECK(parse({"--out", ""}) == "prog: --out must not be empty (got '')");
+  CHECK(parse({"--redo", "stage5"}) == "prog: --redo needs one of vice|negatives|irf|lirf (got stage5)");
+  CHECK(parse({"--seed", "3", "--redo", "irf", "--verdict", "final", "--lambda", "10"}) == "<no lirf::Error>");
+  CHECK(o.seed == 3);
+  CHECK(o.redo == lirf::Stage::irf);
+  CHECK(o.verdict == lirf::IrfVerdict::final_frame);
+  CHECK(o.lambda == 10.0);
+  CHECK(contains(error_text([] { lirf::parse_number_list("10,x", "prog", "--ablate-lambda"); }),
+                 "--ablate-lambda needs a number (got x)"));
+  CHECK(lirf::parse_number_list("10,100", "prog", "--ablate-lambda") == std::vector<double>{10, 100});
+}
+
+TEST_CASE("run_program turns every exception into one line and status 1") {
+  CHECK(lirf::run_program("p", [] { return 0; }) == 0);
+  CHECK(lirf::run_program("p", []() -> int { throw lirf::Error("p", "bad", "x"); }) == 1);
+  CHECK(lirf::run_program("p", []() -> int { throw std::bad_alloc(); }) == 1);
+  CHECK(lirf::run_program("p", []() -> int { throw std::runtime_error("boom"); }) == 1);
+  CHECK(lirf::run_program("p", []() -> int { throw 42; }) == 1);
+}
