@@ -4,6 +4,7 @@
 #include "lirf/core.hpp"
 #include "lirf/envs/pendulum.hpp"
 #include "lirf/io/checkpoint.hpp"
+#include "lirf/io/cli.hpp"
 #include "lirf/io/csv.hpp"
 #include "lirf/io/parse.hpp"
 #include "lirf/io/progress.hpp"

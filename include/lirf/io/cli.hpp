@@ -55,7 +55,7 @@ class CommandLine {
     requires std::is_arithmetic_v<T> && (!std::is_same_v<T, bool>)
   void option(std::string name, T& target, std::string help, Range<T> range) {
     if (range.lo > range.hi) throw Error(program_, "option " + name + " has an empty range", "");
-    const std::string shown = "[" + to_text(range.lo) + ", " + to_text(range.hi) + "]";
+    const std::string shown = range_text(range);
     add(std::move(name), "N", std::move(help) + " (default " + to_text(target) + ", " + shown + ")",
         [this, &target, range, shown](const std::string& opt, const std::string& text) {
           const T v = parse_number<T>(text, program_, opt);
@@ -71,7 +71,7 @@ class CommandLine {
     requires std::is_arithmetic_v<T> && (!std::is_same_v<T, bool>)
   void option(std::string name, std::optional<T>& target, std::string help, Range<T> range) {
     if (range.lo > range.hi) throw Error(program_, "option " + name + " has an empty range", "");
-    const std::string shown = "[" + to_text(range.lo) + ", " + to_text(range.hi) + "]";
+    const std::string shown = range_text(range);
     add(std::move(name), "N", std::move(help) + " (" + shown + ")",
         [this, &target, range, shown](const std::string& opt, const std::string& text) {
           const T v = parse_number<T>(text, program_, opt);
@@ -153,6 +153,18 @@ class CommandLine {
   const std::string& program() const { return program_; }
 
  private:
+  // "[lo, hi]", built by appending: g++ 12 at -O3 warns falsely (-Wrestrict, GCC bug 105329)
+  // on "literal" + std::string&& once this is inlined into a program's main.
+  template <class T>
+  static std::string range_text(const Range<T>& range) {
+    std::string s = "[";
+    s += to_text(range.lo);
+    s += ", ";
+    s += to_text(range.hi);
+    s += ']';
+    return s;
+  }
+
   struct Entry {
     std::string name, metavar, help;
     std::function<void(const std::string&, const std::string&)> set;
