@@ -3,41 +3,46 @@
 // one critic + actor + alpha update per step, gamma 0.99, tau 0.005, Adam lr 1e-3.
 // Prints the training time (no evaluation inside), the final mean deterministic return over
 // 10 episodes and the peak resident memory.
-//   sac_pendulum [--seed N] [--steps N]
+//   sac_pendulum [--seed N] [--steps N]   (--help lists them)
 #include <sys/resource.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 
-#include "lirf/envs/pendulum.hpp"
 #include "lirf/core.hpp"
+#include "lirf/envs/pendulum.hpp"
+#include "lirf/io/cli.hpp"
 
 int main(int argc, char** argv) {
-  long seed = 1, steps = 10000;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--seed")) seed = std::atol(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--steps")) steps = std::atol(argv[i + 1]);
-  }
-  using Agent = lirf::Sac<3, 1, lirf::Mlp<3, 64, 64, 2>, lirf::Mlp<4, 64, 64, 1>>;
-  lirf::SacConfig cfg;
-  cfg.actor_lr = cfg.critic_lr = cfg.alpha_lr = 1e-3;
-  cfg.batch_size = 100;
-  cfg.buffer_size = 10000;
-  cfg.learning_starts = 100;
-  lirf::Rng rng(static_cast<std::uint64_t>(seed));
-  lirf::Pendulum env;
-  Agent agent(cfg, rng);
-  lirf::EnvReward reward;
-  const auto t0 = std::chrono::steady_clock::now();
-  lirf::train(env, agent, reward, steps, rng);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  lirf::Rng eval_rng(static_cast<std::uint64_t>(seed) + 1000);
-  const auto ev = lirf::evaluate(env, agent, 10, eval_rng);
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
-  std::printf("updates=%lld steps=%ld\n", static_cast<long long>(agent.stats().updates), steps);
-  std::printf("sac_pendulum seconds=%.3f final_return=%.1f peak_rss_mb=%.1f seed=%ld\n", seconds,
-              ev.mean_return, ru.ru_maxrss / 1024.0, seed);
+  return lirf::run_program("sac_pendulum", [&]() -> int {
+    std::uint64_t seed = 1;
+    long steps = 10000;
+    lirf::CommandLine cli("sac_pendulum",
+                          "RLtools' public SAC Pendulum benchmark: training time, final return, peak RSS");
+    cli.option("--seed", seed, "the run's seed", lirf::at_least<std::uint64_t>(0));
+    cli.option("--steps", steps, "environment steps of training", lirf::within(1L, 100'000'000L));
+    if (!cli.parse(argc, argv)) return 0;
+    using Agent = lirf::Sac<3, 1, lirf::Mlp<3, 64, 64, 2>, lirf::Mlp<4, 64, 64, 1>>;
+    lirf::SacConfig cfg;
+    cfg.actor_lr = cfg.critic_lr = cfg.alpha_lr = 1e-3;
+    cfg.batch_size = 100;
+    cfg.buffer_size = 10000;
+    cfg.learning_starts = 100;
+    lirf::Rng rng(seed);
+    lirf::Pendulum env;
+    Agent agent(cfg, rng);
+    lirf::EnvReward reward;
+    const auto t0 = std::chrono::steady_clock::now();
+    lirf::train(env, agent, reward, steps, rng);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    lirf::Rng eval_rng(seed + 1000);
+    const auto ev = lirf::evaluate(env, agent, 10, eval_rng);
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    std::printf("updates=%lld steps=%ld\n", static_cast<long long>(agent.stats().updates), steps);
+    std::printf("sac_pendulum seconds=%.3f final_return=%.1f peak_rss_mb=%.1f seed=%llu\n", seconds,
+                ev.mean_return, ru.ru_maxrss / 1024.0, static_cast<unsigned long long>(seed));
+    return 0;
+  });
 }
