@@ -11,7 +11,7 @@
 // written above it, then the budgets in config(). docs/bring-your-own-world.md explains every
 // member in more depth; the bundled Bullet worlds (include/lirf/envs/bullet/) are larger
 // examples of the same shape.
-//   custom_interactive_world [--seed N] [--scale X]   (X multiplies every training budget)
+//   custom_interactive_world [--seed N] [--scale X]   (X multiplies every training budget; --help)
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -235,44 +235,38 @@ lirf::LirfPipelineConfig config(std::uint64_t seed, double scale) {
 
 }  // namespace
 
-int main(int argc, char** argv) try {
-  std::uint64_t seed = 1;
-  double scale = 1;
-  const char* me = "custom_interactive_world";
-  for (int i = 1; i < argc; i += 2) {
-    const std::string option = argv[i];
-    if (i + 1 >= argc) throw lirf::Error(me, "option needs a value", option);
-    if (option == "--seed") seed = lirf::parse_number<std::uint64_t>(argv[i + 1], me, option);
-    else if (option == "--scale") scale = lirf::parse_number<double>(argv[i + 1], me, option);
-    else throw lirf::Error(me, "unknown option", option);
-  }
-  lirf::require(scale > 0 && std::isfinite(scale), me, "--scale must be > 0", scale);
-  check_aliasing();
+int main(int argc, char** argv) {
+  return lirf::run_program("custom_interactive_world", [&]() -> int {
+    std::uint64_t seed = 1;
+    double scale = 1;
+    lirf::CommandLine cli("custom_interactive_world",
+                          "the template world through the whole pipeline: VICE, LIRF, LIRF+Verify");
+    cli.option("--seed", seed, "the pipeline's seed", lirf::at_least<std::uint64_t>(0));
+    cli.option("--scale", scale, "multiply every training budget (0.02 is a smoke run)",
+               lirf::within(1e-6, 100.0));
+    if (!cli.parse(argc, argv)) return 0;
+    check_aliasing();
 
-  World world;
-  Pipeline pipeline(world, config(seed, scale));
-  pipeline.run();  // pass a path to checkpoint after every stage
+    World world;
+    Pipeline pipeline(world, config(seed, scale));
+    pipeline.run();  // pass a path to checkpoint after every stage
 
-  // Ground-truth success rates on fresh episodes (evaluation, not learning, reads success()).
-  const int episodes = 200;
-  Rng rng(seed + 1000);
-  const auto vice = lirf::evaluate(world, pipeline.initial_task_policy(), episodes, rng);
-  const auto lirf_only = lirf::evaluate(world, pipeline.task_policy(), episodes, rng);
-  const auto verify = lirf::evaluate_verify(world, pipeline.task_policy(), pipeline.probe_policy(),
-                                            pipeline.classifier(), episodes, rng);
-  std::printf("success rates over %d episodes (seed %llu, scale %g):\n", episodes,
-              static_cast<unsigned long long>(seed), scale);
-  std::printf("  VICE (pi_T^0)  %.2f\n", vice.success_rate);
-  std::printf("  LIRF (pi_T)    %.2f\n", lirf_only.success_rate);
-  std::printf("  LIRF+Verify    %.2f  (claimed %.2f, false claims %.2f, mean iterations %.1f)\n",
-              verify.success_rate, verify.claimed_rate, verify.false_claim_rate,
-              verify.mean_iterations);
-  std::printf("custom_interactive_world vice=%.3f lirf=%.3f lirf_verify=%.3f\n", vice.success_rate,
-              lirf_only.success_rate, verify.success_rate);
-  return 0;
-} catch (const lirf::Error& e) {
-  // Its own errors already name the program.
-  const bool own = e.where() == "custom_interactive_world";
-  std::fprintf(stderr, "%s%s\n", own ? "" : "custom_interactive_world: ", e.what());
-  return 1;
+    // Ground-truth success rates on fresh episodes (evaluation, not learning, reads success()).
+    const int episodes = 200;
+    Rng rng(seed + 1000);
+    const auto vice = lirf::evaluate(world, pipeline.initial_task_policy(), episodes, rng);
+    const auto lirf_only = lirf::evaluate(world, pipeline.task_policy(), episodes, rng);
+    const auto verify = lirf::evaluate_verify(world, pipeline.task_policy(), pipeline.probe_policy(),
+                                              pipeline.classifier(), episodes, rng);
+    std::printf("success rates over %d episodes (seed %llu, scale %g):\n", episodes,
+                static_cast<unsigned long long>(seed), scale);
+    std::printf("  VICE (pi_T^0)  %.2f\n", vice.success_rate);
+    std::printf("  LIRF (pi_T)    %.2f\n", lirf_only.success_rate);
+    std::printf("  LIRF+Verify    %.2f  (claimed %.2f, false claims %.2f, mean iterations %.1f)\n",
+                verify.success_rate, verify.claimed_rate, verify.false_claim_rate,
+                verify.mean_iterations);
+    std::printf("custom_interactive_world vice=%.3f lirf=%.3f lirf_verify=%.3f\n", vice.success_rate,
+                lirf_only.success_rate, verify.success_rate);
+    return 0;
+  });
 }
