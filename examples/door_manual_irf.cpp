@@ -8,14 +8,14 @@
 // It separates the two halves of LIRF: how well Eq. 2 trains a task policy when the probe is
 // sound, and (by comparison with door_locking) what the learned pi_R costs.
 //
-//   door_manual_irf [--seed N] [--checkpoint FILE] [--steps N]
+//   door_manual_irf [--seed N] [--checkpoint FILE] [--steps N]   (--help lists them)
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 
 #include "lirf/envs/bullet/door.hpp"
-#include "lirf/io/parse.hpp"
+#include "lirf/io/cli.hpp"
 #include "lirf/io/progress.hpp"
 #include "lirf/lirf.hpp"
 
@@ -36,66 +36,58 @@ struct ManualProbe {
 
 }  // namespace
 
-int main(int argc, char** argv) try {
-  std::uint64_t seed = 1;
-  std::filesystem::path ckpt = "door_locking_out/door_locking.ckpt";
-  long steps = 300'000;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw lirf::Error("door_manual_irf", "option needs a value", a);
-      return argv[++i];
-    };
-    if (a == "--seed") seed = lirf::parse_number<std::uint64_t>(value(), "door_manual_irf", a);
-    else if (a == "--checkpoint") ckpt = value();
-    else if (a == "--steps") steps = lirf::parse_number<long>(value(), "door_manual_irf", a);
-    else throw lirf::Error("door_manual_irf", "unknown option", a);
-  }
-  lirf::require(steps > 0, "door_manual_irf", "--steps must be positive", steps);
-  const auto t0 = std::chrono::steady_clock::now();
+int main(int argc, char** argv) {
+  return lirf::run_program("door_manual_irf", [&]() -> int {
+    std::uint64_t seed = 1;
+    std::string ckpt = "door_locking_out/door_locking.ckpt";
+    long steps = 300'000;
+    lirf::CommandLine cli("door_manual_irf", "the Manual IRF baseline on the time-aware door, D from door_locking");
+    cli.option("--seed", seed, "the seed of door_locking's run and of this one", lirf::at_least<std::uint64_t>(0));
+    cli.option("--checkpoint", ckpt, "a door_locking checkpoint with stages 1-3 done");
+    // The replay buffer holds every step, so the budget bounds its memory too.
+    cli.option("--steps", steps, "task-policy training steps", lirf::within(1L, 10'000'000L));
+    if (!cli.parse(argc, argv)) return 0;
+    const auto t0 = std::chrono::steady_clock::now();
 
-  // D: stage 1 of a door_locking run with the same seed.
-  lirf::LirfPipelineConfig cfg;
-  cfg.seed = seed;
-  cfg.positives = 110;
-  cfg.task.buffer_size = steps;
-  cfg.task.learning_starts = 1000;
-  cfg.task.threads = 2;  // bit-identical to one thread, faster on two cores
-  World stage1_world;
-  lirf::LirfPipeline<World> stages(stage1_world, cfg);
-  stages.load(ckpt, lirf::Stage::vice);
-  std::fprintf(stderr, "D from %s (seed %llu)\n", ckpt.c_str(), static_cast<unsigned long long>(seed));
+    // D: stage 1 of a door_locking run with the same seed.
+    lirf::LirfPipelineConfig cfg;
+    cfg.seed = seed;
+    cfg.positives = 110;
+    cfg.task.buffer_size = steps;
+    cfg.task.learning_starts = 1000;
+    cfg.task.threads = 2;  // bit-identical to one thread, faster on two cores
+    World stage1_world;
+    lirf::LirfPipeline<World> stages(stage1_world, cfg);
+    stages.load(ckpt, lirf::Stage::vice);
+    std::fprintf(stderr, "D from %s (seed %llu)\n", ckpt.c_str(), static_cast<unsigned long long>(seed));
 
-  // Stage 4 with the scripted probe: the Manual IRF baseline.
-  World world;
-  lirf::Rng rng(seed + 200);
-  lirf::DefaultTaskSac<World> pi_t(cfg.task, rng);
-  ManualProbe probe;
-  lirf::Progress progress("manual-irf lirf", steps);
-  double recent = 0;
-  const auto stats = lirf::train_lirf(world, pi_t, stages.classifier(), probe, cfg.task_reward, steps, rng,
-                                      [&](const lirf::EpisodeInfo& e) {
-                                        recent = e.episode == 1 ? e.ret : 0.9 * recent + 0.1 * e.ret;
-                                        progress.update(e.step, {{"return", recent}});
-                                      });
-  progress.finish();
+    // Stage 4 with the scripted probe: the Manual IRF baseline.
+    World world;
+    lirf::Rng rng(seed + 200);
+    lirf::DefaultTaskSac<World> pi_t(cfg.task, rng);
+    ManualProbe probe;
+    lirf::Progress progress("manual-irf lirf", steps);
+    double recent = 0;
+    const auto stats = lirf::train_lirf(world, pi_t, stages.classifier(), probe, cfg.task_reward, steps, rng,
+                                        [&](const lirf::EpisodeInfo& e) {
+                                          recent = e.episode == 1 ? e.ret : 0.9 * recent + 0.1 * e.ret;
+                                          progress.update(e.step, {{"return", recent}});
+                                        });
+    progress.finish();
 
-  // Evaluation: ground truth from here on.
-  World eval_world;
-  lirf::Rng eval_rng(seed + 7777);
-  const auto plain = lirf::evaluate(eval_world, pi_t, 100, eval_rng);
-  const auto verify = lirf::evaluate_verify(eval_world, pi_t, probe, stages.classifier(), 100, eval_rng);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("| Manual IRF, time-aware door | success (100 episodes) |\n|---|---|\n");
-  std::printf("| LIRF | %.3f |\n| LIRF+Verify | %.3f (mean %.2f iterations) |\n", plain.success_rate,
-              verify.success_rate, verify.mean_iterations);
-  std::printf("\nmean D(o*) in training %.3f over %ld episodes; %.0f s, seed %llu\n", stats.mean_d_star,
-              stats.episodes, seconds, static_cast<unsigned long long>(seed));
-  std::printf("door_manual_irf lirf=%.3f lirf_verify=%.3f seconds=%.0f\n", plain.success_rate, verify.success_rate,
-              seconds);
-  return 0;
-} catch (const lirf::Error& e) {
-  // Its own errors already name the program.
-  std::fprintf(stderr, "%s%s\n", e.where() == "door_manual_irf" ? "" : "door_manual_irf: ", e.what());
-  return 1;
+    // Evaluation: ground truth from here on.
+    World eval_world;
+    lirf::Rng eval_rng(seed + 7777);
+    const auto plain = lirf::evaluate(eval_world, pi_t, 100, eval_rng);
+    const auto verify = lirf::evaluate_verify(eval_world, pi_t, probe, stages.classifier(), 100, eval_rng);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("| Manual IRF, time-aware door | success (100 episodes) |\n|---|---|\n");
+    std::printf("| LIRF | %.3f |\n| LIRF+Verify | %.3f (mean %.2f iterations) |\n", plain.success_rate,
+                verify.success_rate, verify.mean_iterations);
+    std::printf("\nmean D(o*) in training %.3f over %ld episodes; %.0f s, seed %llu\n", stats.mean_d_star,
+                stats.episodes, seconds, static_cast<unsigned long long>(seed));
+    std::printf("door_manual_irf lirf=%.3f lirf_verify=%.3f seconds=%.0f\n", plain.success_rate, verify.success_rate,
+                seconds);
+    return 0;
+  });
 }

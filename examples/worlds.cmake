@@ -54,4 +54,21 @@ if(LIRF_BUILD_TESTS)
     COMMAND door_manual_irf --checkpoint ${_smoke}/door_locking.ckpt --steps 300)
   set_tests_properties(example_door_manual_irf_smoke PROPERTIES
     LABELS example FIXTURES_REQUIRED door_checkpoint PASS_REGULAR_EXPRESSION "door_manual_irf lirf=[0-9.]+ ")
+
+  # Bad command lines of the other Bullet programs: one line naming the program and the option,
+  # and a non-zero exit status (issue 19.6, 19.10).
+  set(_bad ${CMAKE_CURRENT_BINARY_DIR}/bad_command_lines)
+  add_test(NAME example_worlds_tour_names_a_bad_seed COMMAND worlds_tour --seed abc --out ${_bad}/worlds_tour)
+  set_tests_properties(example_worlds_tour_names_a_bad_seed PROPERTIES
+    LABELS example PASS_REGULAR_EXPRESSION "^worlds_tour: --seed needs an integer \\(got abc\\)")
+  add_test(NAME example_worlds_tour_fails_on_a_bad_seed COMMAND worlds_tour --seed abc --out ${_bad}/worlds_tour)
+  set_tests_properties(example_worlds_tour_fails_on_a_bad_seed PROPERTIES LABELS example WILL_FAIL TRUE)
+  add_test(NAME example_worlds_tour_refuses_an_unknown_option COMMAND worlds_tour --bogus --out ${_bad}/worlds_tour)
+  set_tests_properties(example_worlds_tour_refuses_an_unknown_option PROPERTIES
+    LABELS example PASS_REGULAR_EXPRESSION "^worlds_tour: unknown option \\(--help lists them\\) \\(got --bogus\\)")
+  add_test(NAME example_door_manual_irf_caps_the_budget
+    COMMAND door_manual_irf --steps 100000000000 --checkpoint ${_bad}/no_such.ckpt)
+  set_tests_properties(example_door_manual_irf_caps_the_budget PROPERTIES
+    LABELS example
+    PASS_REGULAR_EXPRESSION "^door_manual_irf: --steps must be in \\[1, 10000000\\] \\(got 100000000000\\)")
 endif()

@@ -4,13 +4,12 @@
 // is installed, one PNG per world shows the variable the probe reveals (door opening, tower
 // height, valve turn) for both examples: the paper's Figure 5 as a plot.
 // Ground-truth accessors are used freely here: this is evaluation, not learning.
-//   worlds_tour [--out DIR] [--seed N]
+//   worlds_tour [--out DIR] [--seed N]   (--help lists them)
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <cstdlib>
-#include <cstring>
-#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -21,6 +20,7 @@
 #include "lirf/envs/bullet/blocks.hpp"
 #include "lirf/envs/bullet/door.hpp"
 #include "lirf/envs/bullet/valve.hpp"
+#include "lirf/io/cli.hpp"
 #include "lirf/io/csv.hpp"
 
 namespace fs = std::filesystem;
@@ -382,6 +382,8 @@ void plot(const fs::path& out, const std::vector<Figure>& figures) {
       }
       gp << "\nunset output\n";
     }
+    gp.close();
+    if (!gp) throw lirf::Error("worlds_tour", "cannot write " + script.string(), "");
   }
   if (std::system(("gnuplot " + shell_quoted(script.string())).c_str()) != 0) {
     std::printf("gnuplot failed on %s: plots may be missing\n", script.string().c_str());
@@ -394,25 +396,21 @@ void plot(const fs::path& out, const std::vector<Figure>& figures) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  fs::path out = "worlds_tour_out";
-  long seed = 1;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--out")) out = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--seed")) seed = std::atol(argv[i + 1]);
-    else { std::fprintf(stderr, "unknown option %s\n", argv[i]); return 2; }
-  }
-  try {
-    fs::create_directories(out);
-    out = fs::absolute(out);  // gnuplot resolves paths from its own working directory
-    const auto s = static_cast<std::uint64_t>(seed);
+  return lirf::run_program("worlds_tour", [&]() -> int {
+    std::string out_text = "worlds_tour_out";
+    std::uint64_t seed = 1;
+    lirf::CommandLine cli("worlds_tour", "the scripted probe and expert on the three Bullet worlds, as CSV and plots");
+    cli.option("--out", out_text, "the directory for the CSV files and plots");
+    cli.option("--seed", seed, "the seed of every world and policy", lirf::at_least<std::uint64_t>(0));
+    if (!cli.parse(argc, argv)) return 0;
+    fs::create_directories(out_text);
+    const fs::path out = fs::absolute(out_text);  // gnuplot resolves paths from its own working directory
     std::vector<Figure> figures;
-    figures.push_back(tour_door(out, s));
-    figures.push_back(tour_blocks(out, s));
-    figures.push_back(tour_valve(out, s));
+    figures.push_back(tour_door(out, seed));
+    figures.push_back(tour_blocks(out, seed));
+    figures.push_back(tour_valve(out, seed));
     plot(out, figures);
     std::printf("CSV files in %s\n", out.string().c_str());
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "worlds_tour: %s\n", e.what());
-    return 1;
-  }
+    return 0;
+  });
 }
