@@ -10,12 +10,11 @@
 //
 // Before the result lines, a raw Bullet run of a blocks-like scene (plane, walls, a 3-cube
 // tower, no lirf code) gives the bare stepping rate to compare the worlds with.
-//   env_step [--seed N] [--scale X]   (X multiplies the run lengths; default 1)
+//   env_step [--seed N] [--scale X]   (X multiplies the run lengths; default 1; --help)
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <memory>
 #include <vector>
 
@@ -23,8 +22,8 @@
 
 #include "lirf/envs/bullet/blocks.hpp"
 #include "lirf/envs/bullet/door.hpp"
-#include "lirf/io/parse.hpp"
 #include "lirf/envs/bullet/valve.hpp"
+#include "lirf/io/cli.hpp"
 
 namespace {
 
@@ -137,81 +136,77 @@ RawRates raw_bullet_tower(int steps, int builds) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  long seed = 1;
-  double scale = 1;
-  try {
-    for (int i = 1; i < argc; i += 2) {
-      if (i + 1 >= argc) throw lirf::Error("env_step", "option needs a value", argv[i]);
-      if (!std::strcmp(argv[i], "--seed")) seed = lirf::parse_number<long>(argv[i + 1], "env_step", argv[i]);
-      else if (!std::strcmp(argv[i], "--scale")) scale = lirf::parse_number<double>(argv[i + 1], "env_step", argv[i]);
-      else throw lirf::Error("env_step", "unknown option", argv[i]);
-    }
-    lirf::require(scale > 0, "env_step", "--scale must be > 0", scale);
-  } catch (const lirf::Error& e) {
-    std::fprintf(stderr, "env_step: %s\n", e.what());
-    return 2;
-  }
-  auto episodes = [&](int n) { return std::max(1, int(n * scale)); };
-  lirf::Rng rng(static_cast<std::uint64_t>(seed));
-  using namespace lirf::envs;
+  return lirf::run_program("env_step", [&]() -> int {
+    std::uint64_t seed = 1;
+    double scale = 1;
+    lirf::CommandLine cli("env_step", "single-thread speed of the three Bullet worlds under random actions");
+    cli.option("--seed", seed, "the seed of the worlds and the random actions", lirf::at_least<std::uint64_t>(0));
+    // At most 100: the longest run, raw Bullet's 100000 * X steps, stays well within an int.
+    cli.option("--scale", scale, "multiply the run lengths", lirf::within(1e-6, 100.0));
+    if (!cli.parse(argc, argv)) return 0;
+    auto episodes = [&](int n) { return std::max(1, int(n * scale)); };
+    lirf::Rng rng(seed);
+    using namespace lirf::envs;
 
-  // ---- door: uniformly random hand actions ---------------------------------------------------
-  DoorLock door;
-  const Timing d = run(
-      door, episodes(150), DoorLock::horizon, [&](DoorLock& w) { w.reset(rng); },
-      [&](DoorLock&) { return uniform_action<5>(rng); },
-      [](DoorLock& w, const DoorLock::Action& a) { w.step(a); },
-      [](const DoorLock&, long control_steps) {
-        return static_cast<long long>(control_steps) * DoorSpec::substeps;
-      });
+    // ---- door: uniformly random hand actions ---------------------------------------------------
+    DoorLock door;
+    const Timing d = run(
+        door, episodes(150), DoorLock::horizon, [&](DoorLock& w) { w.reset(rng); },
+        [&](DoorLock&) { return uniform_action<5>(rng); },
+        [](DoorLock& w, const DoorLock::Action& a) { w.step(a); },
+        [](const DoorLock&, long control_steps) {
+          return static_cast<long long>(control_steps) * DoorSpec::substeps;
+        });
 
-  // ---- blocks: pick a random block, place it anywhere ----------------------------------------
-  // Uniform pick points would mostly miss the blocks (a no-op primitive that simulates nothing),
-  // so the pick aims at a random block's observed position; the place point is uniform.
-  WeightedBlocks blocks;
-  auto block_action = [&](WeightedBlocks& w) {
-    const auto o = w.observe();
-    const int k = int(rng.index(WeightedBlocks::num_blocks));
-    return WeightedBlocks::Action(o[4 * k], o[4 * k + 1], lirf::Scalar(rng.uniform(-1, 1)),
-                                  lirf::Scalar(rng.uniform(-1, 1)));
-  };
-  const Timing b = run(
-      blocks, episodes(500), WeightedBlocks::horizon, [&](WeightedBlocks& w) { w.reset(rng); },
-      block_action, [](WeightedBlocks& w, const WeightedBlocks::Action& a) { w.step(a); },
-      [](const WeightedBlocks& w, long) { return w.physics_steps(); });
-  // The probe: uniformly random pokes at a freshly stacked tower (heavy block at a random
-  // level), the IRF's situation; the restore is its reset.
-  auto probe = blocks.probe();
-  const Timing bp = run(
-      blocks, episodes(750), WeightedBlocks::Probe::horizon,
-      [&](WeightedBlocks& w) { w.restore(w.sample_tower(rng, int(rng.index(3)))); },
-      [&](WeightedBlocks&) { return uniform_action<3>(rng); },
-      [&](WeightedBlocks&, const WeightedBlocks::Probe::Action& a) { probe.step(a); },
-      [](const WeightedBlocks& w, long) { return w.physics_steps(); });
+    // ---- blocks: pick a random block, place it anywhere ----------------------------------------
+    // Uniform pick points would mostly miss the blocks (a no-op primitive that simulates nothing),
+    // so the pick aims at a random block's observed position; the place point is uniform.
+    WeightedBlocks blocks;
+    auto block_action = [&](WeightedBlocks& w) {
+      const auto o = w.observe();
+      const int k = int(rng.index(WeightedBlocks::num_blocks));
+      return WeightedBlocks::Action(o[4 * k], o[4 * k + 1], lirf::Scalar(rng.uniform(-1, 1)),
+                                    lirf::Scalar(rng.uniform(-1, 1)));
+    };
+    const Timing b = run(
+        blocks, episodes(500), WeightedBlocks::horizon, [&](WeightedBlocks& w) { w.reset(rng); },
+        block_action, [](WeightedBlocks& w, const WeightedBlocks::Action& a) { w.step(a); },
+        [](const WeightedBlocks& w, long) { return w.physics_steps(); });
+    // The probe: uniformly random pokes at a freshly stacked tower (heavy block at a random
+    // level), the IRF's situation; the restore is its reset.
+    auto probe = blocks.probe();
+    const Timing bp = run(
+        blocks, episodes(750), WeightedBlocks::Probe::horizon,
+        [&](WeightedBlocks& w) { w.restore(w.sample_tower(rng, int(rng.index(3)))); },
+        [&](WeightedBlocks&) { return uniform_action<3>(rng); },
+        [&](WeightedBlocks&, const WeightedBlocks::Probe::Action& a) { probe.step(a); },
+        [](const WeightedBlocks& w, long) { return w.physics_steps(); });
 
-  // ---- valve: uniformly random joint targets ------------------------------------------------
-  ScrewValve valve;
-  const Timing v = run(
-      valve, episodes(25), ScrewValve::horizon, [&](ScrewValve& w) { w.reset(rng); },
-      [&](ScrewValve&) { return uniform_action<ScrewValve::num_joints>(rng); },
-      [](ScrewValve& w, const ScrewValve::Action& a) { w.step(a); },
-      [](const ScrewValve& w, long) { return w.physics_steps(); });
+    // ---- valve: uniformly random joint targets ------------------------------------------------
+    ScrewValve valve;
+    const Timing v = run(
+        valve, episodes(25), ScrewValve::horizon, [&](ScrewValve& w) { w.reset(rng); },
+        [&](ScrewValve&) { return uniform_action<ScrewValve::num_joints>(rng); },
+        [](ScrewValve& w, const ScrewValve::Action& a) { w.step(a); },
+        [](const ScrewValve& w, long) { return w.physics_steps(); });
 
-  const RawRates raw = raw_bullet_tower(std::max(1, int(100000 * scale)), episodes(2000));
+    const RawRates raw = raw_bullet_tower(std::max(1, int(100000 * scale)), episodes(2000));
 
-  report_detail("door", d);
-  report_detail("blocks", b);
-  report_detail("blocks-probe", bp);
-  std::printf("%-12s probe_physics_steps_per_s=%.0f tower_restore_ms=%.4f\n", "blocks-probe",
-              bp.physics_per_s(), bp.reset_ms());
-  report_detail("valve", v);
-  std::printf("raw_bullet scene=plane+walls+3-cube-tower physics_steps_per_s=%.0f build_ms=%.4f\n",
-              raw.physics_per_s, raw.build_ms);
-  std::printf("env_step world=door control_steps_per_s=%.0f physics_steps_per_s=%.0f reset_ms=%.4f\n",
-              d.control_per_s(), d.physics_per_s(), d.reset_ms());
-  std::printf("env_step world=blocks control_steps_per_s=%.1f physics_steps_per_s=%.0f "
-              "reset_ms=%.4f probe_steps_per_s=%.1f\n",
-              b.control_per_s(), b.physics_per_s(), b.reset_ms(), bp.control_per_s());
-  std::printf("env_step world=valve control_steps_per_s=%.0f physics_steps_per_s=%.0f reset_ms=%.4f\n",
-              v.control_per_s(), v.physics_per_s(), v.reset_ms());
+    report_detail("door", d);
+    report_detail("blocks", b);
+    report_detail("blocks-probe", bp);
+    std::printf("%-12s probe_physics_steps_per_s=%.0f tower_restore_ms=%.4f\n", "blocks-probe",
+                bp.physics_per_s(), bp.reset_ms());
+    report_detail("valve", v);
+    std::printf("raw_bullet scene=plane+walls+3-cube-tower physics_steps_per_s=%.0f build_ms=%.4f\n",
+                raw.physics_per_s, raw.build_ms);
+    std::printf("env_step world=door control_steps_per_s=%.0f physics_steps_per_s=%.0f reset_ms=%.4f\n",
+                d.control_per_s(), d.physics_per_s(), d.reset_ms());
+    std::printf("env_step world=blocks control_steps_per_s=%.1f physics_steps_per_s=%.0f "
+                "reset_ms=%.4f probe_steps_per_s=%.1f\n",
+                b.control_per_s(), b.physics_per_s(), b.reset_ms(), bp.control_per_s());
+    std::printf("env_step world=valve control_steps_per_s=%.0f physics_steps_per_s=%.0f reset_ms=%.4f\n",
+                v.control_per_s(), v.physics_per_s(), v.reset_ms());
+    return 0;
+  });
 }
