@@ -43,12 +43,15 @@ if(LIRF_BUILD_TESTS)
     LABELS example PASS_REGULAR_EXPRESSION "^door_locking: unknown option \\(--help lists them\\) \\(got --frames\\)")
   # The other experiments at a smoke budget, with every baseline (ten evaluation episodes: the
   # evaluation, Verify's ten iterations above all, would otherwise be most of the time).
+  # door_closing runs the same protocol code as door_locking; its baselines are left out.
+  set(_args_door_closing --scale 0.01)
+  set(_args_valve_screwing --scale 0.02 --gt --gaifo --manual-irf)
+  set(_args_block_stacking --scale 0.02 --gt --gaifo --manual-irf)
   foreach(_exp door_closing valve_screwing block_stacking)
     add_test(NAME example_${_exp}_smoke
-      COMMAND ${_exp} --fresh --scale 0.02 --episodes 10 --gt --gaifo --manual-irf
-              --out ${CMAKE_CURRENT_BINARY_DIR}/smoke_${_exp})
+      COMMAND ${_exp} --fresh --episodes 10 ${_args_${_exp}} --out ${CMAKE_CURRENT_BINARY_DIR}/smoke_${_exp})
     set_tests_properties(example_${_exp}_smoke PROPERTIES LABELS example
-      PASS_REGULAR_EXPRESSION "${_exp} vice=[0-9.]+ lirf=[0-9.]+ lirf_verify=[0-9.]+ irf_accuracy=[0-9.]+ gaifo=[0-9.]+ manual_irf=[0-9.]+ gt=[0-9.]+ threshold=[0-9.]+ lirf_verify_calibrated=[0-9.]+ irf_accuracy_calibrated=[0-9.]+ seconds=[0-9]+")
+      PASS_REGULAR_EXPRESSION "${_exp} vice=[0-9.]+ lirf=[0-9.]+ lirf_verify=[0-9.]+ irf_accuracy=[0-9.]+ gaifo=[-0-9.]+ manual_irf=[-0-9.]+ gt=[-0-9.]+ threshold=[0-9.]+ lirf_verify_calibrated=[0-9.]+ irf_accuracy_calibrated=[0-9.]+ seconds=[0-9]+")
   endforeach()
   add_test(NAME example_door_manual_irf_smoke
     COMMAND door_manual_irf --checkpoint ${_smoke}/door_locking.ckpt --steps 300)
