@@ -25,6 +25,8 @@
 //     using ScriptedProbe = ...;   // a fixed pi_R: the Manual IRF baseline
 //     static ScriptedProbe make_scripted_probe(const ExperimentOptions&);  // if it needs building
 //     using Outcomes = ...;        // counts where pi_T leaves the world (evaluation only)
+//     static std::vector<World::State> aliased_negatives(World&, Rng&, int n);  // failures that
+//                                  // look like successes: IRF accuracy on the pairs that matter
 //   };
 //
 // Streams: the pipeline derives its own from the seed; every evaluation and baseline draws from
@@ -326,6 +328,19 @@ ExperimentResults run_experiment(const ExperimentOptions& opt) {
     Rng irf_tau_rng(opt.seed + 5555);
     r.irf_calibrated =
         evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, irf_tau_rng, r.calibration.judge);
+  }
+
+  if constexpr (requires(World& w, Rng& g) {
+                  { Task::aliased_negatives(w, g, 1) } -> std::same_as<std::vector<typename World::State>>;
+                }) {
+    // The hard case the paper is about: fresh positives against failures that look the same.
+    Rng rng(derive_seed(opt.seed, "aliased/eval"));
+    auto pairs = draw_positives(eval_world, episodes, rng);
+    const auto alike = Task::aliased_negatives(eval_world, rng, episodes);
+    pairs.insert(pairs.end(), alike.begin(), alike.end());
+    r.single_frame_aliased = evaluate_single_frame(eval_world, lirf.classifier(), pairs);
+    if (done >= Stage::irf)
+      r.irf_aliased = evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), pairs, rng, cfg.task_reward.judge);
   }
 
   const long baseline_steps = cfg.vice_steps + cfg.lirf_steps;  // the task policy's whole budget in LIRF

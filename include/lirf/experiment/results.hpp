@@ -37,6 +37,9 @@ struct ExperimentResults {
   IrfEvaluation irf_calibrated;        // the same examples at the calibrated threshold
   IrfEvaluation single_frame;          // D alone on the same examples (no interaction)
   std::optional<IrfEvaluation> irf_stage3;  // stage 3's pi_R, when stage 4 refreshed a copy
+  // Fresh positives against failures that look exactly like them (the task's aliased_negatives):
+  // the pairs only an interaction tells apart.
+  std::optional<IrfEvaluation> irf_aliased, single_frame_aliased;
   IrfReport irf_report;                // stage 3's episodes and positives consumed
   int positives = 0;                   // |P| handed over at stage 1
   IrfRefreshStats refresh;
@@ -143,6 +146,10 @@ inline std::string results_markdown(const ExperimentResults& r) {
   t += "| IRF at the calibrated threshold " + fixed(r.calibration.judge.threshold) + " | " + irf_cell(r.irf_calibrated) +
        "; on P and N, where it was chosen: " + fixed(r.calibration.positive_rate) + " of P above, " +
        fixed(r.calibration.negative_rate) + " of N at or below |\n";
+  if (r.irf_aliased)
+    t += "| IRF on aliased pairs (fresh positives, failures that look alike) | " + irf_cell(*r.irf_aliased) +
+         "; single-frame D alone " + fixed(r.single_frame_aliased->accuracy) + "; positives destroyed " +
+         std::to_string(r.irf_aliased->positives_destroyed) + "/" + std::to_string(r.irf_aliased->positives) + " |\n";
   if (r.irf_stage3)
     t += "| IRF before stage 4 refreshed it | " + irf_cell(*r.irf_stage3) + "; " + std::to_string(r.refresh.refreshes) +
          " refreshes, " + std::to_string(r.refresh.probe_episodes) + " probe episodes, on " +
@@ -182,6 +189,9 @@ inline std::string results_json(const ExperimentResults& r) {
   j += "  \"irf\": " + irf_json(r.irf) + ",\n  \"irf_calibrated\": " + irf_json(r.irf_calibrated) + ",\n";
   j += "  \"single_frame\": " + irf_json(r.single_frame) + ",\n";
   j += "  \"irf_stage3\": " + (r.irf_stage3 ? irf_json(*r.irf_stage3) : std::string("null")) + ",\n";
+  j += "  \"irf_aliased\": " + (r.irf_aliased ? irf_json(*r.irf_aliased) : std::string("null")) + ",\n";
+  j += "  \"single_frame_aliased\": " +
+       (r.single_frame_aliased ? irf_json(*r.single_frame_aliased) : std::string("null")) + ",\n";
   j += "  \"irf_training\": {\"episodes\": " + std::to_string(r.irf_report.episodes) +
        ", \"positive_episodes\": " + std::to_string(r.irf_report.positive_episodes) +
        ", \"positives\": " + std::to_string(r.positives) +

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "lirf/core/time_feature.hpp"
 #include "lirf/envs/bullet/blocks.hpp"
@@ -70,6 +71,13 @@ struct Task {
     c.probe.buffer_size = c.irf_steps;
     c.probe.learning_starts = 1000;
     return c;
+  }
+  // Presented towers with the heavy block on top: standing, and in a frame exactly like a
+  // positive (the frame shows no weights); a poke topples them.
+  static std::vector<typename World<W>::State> aliased_negatives(World<W>& w, Rng& rng, int n) {
+    std::vector<typename World<W>::State> out;
+    for (int i = 0; i < n; ++i) out.push_back(w.base().sample_tower(rng, 2, Blocks::TowerWeights::presented));
+    return out;
   }
   // GAIfO's demonstrator; its discriminator judges frames, which show no weights, as the
   // paper's demonstrations ("the observations do not contain the block weights").

@@ -1,6 +1,8 @@
 #pragma once
 // The paper's D'Claw screwing experiment on the bundled motor-locked valve, as a task for
 // run_experiment (protocol.hpp): examples/valve_screwing.
+#include <vector>
+
 #include "lirf/core/history.hpp"
 #include "lirf/core/time_feature.hpp"
 #include "lirf/envs/bullet/valve.hpp"
@@ -45,6 +47,16 @@ struct ValveScrewingTask {
     void begin_episode() { expert.begin_episode(); }
     World::Action operator()(const World& w, Rng& rng) { return expert.act(w.base().base(), rng); }
   };
+  // Untouched valves (a fresh reset: loose, within 0.2 rad of 0), which look exactly like tight
+  // ones (at 180 degrees).
+  static std::vector<World::State> aliased_negatives(World& w, Rng& rng, int n) {
+    std::vector<World::State> out;
+    for (int i = 0; i < n; ++i) {
+      w.reset(rng);
+      out.push_back(w.state());
+    }
+    return out;
+  }
   // Manual IRF: the hand-coded counter-clockwise unscrewing gait.
   using ScriptedProbe = OnNewestFrame<envs::ScrewValveScriptedProbe, frames>;
 };
