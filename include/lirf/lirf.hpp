@@ -3,11 +3,13 @@
 // component). lirf/core.hpp is the core alone: contracts, wrappers, networks, SAC and its loop.
 #include "lirf/core.hpp"
 #include "lirf/envs/pendulum.hpp"
+#include "lirf/experiment/program.hpp"
 #include "lirf/io/checkpoint.hpp"
 #include "lirf/io/cli.hpp"
 #include "lirf/io/csv.hpp"
 #include "lirf/io/parse.hpp"
 #include "lirf/io/progress.hpp"
+#include "lirf/io/text_file.hpp"
 #include "lirf/reward/checkpointing.hpp"
 #include "lirf/reward/classifier.hpp"
 #include "lirf/reward/gaifo.hpp"
