@@ -1,6 +1,7 @@
 #pragma once
 // The paper's D'Claw screwing experiment on the bundled motor-locked valve, as a task for
 // run_experiment (protocol.hpp): examples/valve_screwing.
+#include <numbers>
 #include <vector>
 
 #include "lirf/core/history.hpp"
@@ -47,13 +48,17 @@ struct ValveScrewingTask {
     void begin_episode() { expert.begin_episode(); }
     World::Action operator()(const World& w, Rng& rng) { return expert.act(w.base().base(), rng); }
   };
-  // Untouched valves (a fresh reset: loose, within 0.2 rad of 0), which look exactly like tight
-  // ones (at 180 degrees).
+  // Loose valves a whole number of quarter turns from where a tight one stands (at 0 or 90
+  // degrees, the claw at rest): the 4-prong valve then looks exactly like a tight one.
   static std::vector<World::State> aliased_negatives(World& w, Rng& rng, int n) {
     std::vector<World::State> out;
     for (int i = 0; i < n; ++i) {
       w.reset(rng);
-      out.push_back(w.state());
+      World::State s = envs::ScrewValve::claw_at_rest(w.state());
+      s.valve_angle = btScalar(i % 2 == 0 ? 0.0 : std::numbers::pi / 2);
+      s.valve_velocity = 0;
+      s.engaged = false;
+      out.push_back(s);
     }
     return out;
   }
