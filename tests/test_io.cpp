@@ -1,9 +1,14 @@
 #include <doctest/doctest.h>
+#include <fcntl.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <Eigen/Core>
+#include <atomic>
 #include <bit>
+#include <chrono>
 #include <csignal>
 #include <cstdint>
 #include <cstdlib>
@@ -14,6 +19,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "lirf/core/error.hpp"
@@ -22,6 +28,8 @@
 #include "lirf/io/csv.hpp"
 #include "lirf/io/parse.hpp"
 #include "lirf/io/progress.hpp"
+#include "lirf/nn/network.hpp"
+#include "support/allocation_peak.hpp"
 #include "support/error_text.hpp"
 #include "support/temp_dir.hpp"
 
@@ -441,6 +449,197 @@ TEST_CASE("a refused put before writing keeps the old checkpoint") {
   };
   CHECK_THROWS_AS(build_and_write(), lirf::Error);
   CHECK(read_bytes(file) == before);
+}
+
+// A FIFO opened for reading blocks until a writer comes, so the reader must refuse it before
+// any open. Should it block anyway (as it once did), a watchdog opens the write end after 3 s,
+// which releases it: the test then fails on the time taken and never hangs.
+TEST_CASE("a checkpoint path that is a FIFO is an error at once and never blocks") {
+  TempDir dir("io_fifo");
+  const fs::path fifo = dir.path / "stage.ckpt";
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  const fs::path link = dir.path / "link.ckpt";
+  fs::create_symlink(fifo, link);
+  for (const fs::path& path : {fifo, link}) {
+    CAPTURE(path);
+    std::atomic<bool> done{false}, rescued{false};
+    std::thread watchdog([&] {
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+      while (!done && std::chrono::steady_clock::now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      while (!done) {
+        // Non-blocking: fails with ENXIO until a reader waits in open().
+        const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+        if (fd >= 0) {
+          rescued = true;
+          ::close(fd);
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      }
+    });
+    const auto start = std::chrono::steady_clock::now();
+    const std::string msg = error_text([&] { lirf::CheckpointReader r(path); });
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    done = true;
+    watchdog.join();
+    CHECK_FALSE(rescued);
+    CHECK(seconds < 1.0);
+    CHECK_MESSAGE(contains(msg, "not a regular file (a FIFO)"), msg);
+    CHECK(contains(msg, path.string()));
+  }
+  // Other special files are refused the same way, naming what they are.
+  CHECK(contains(error_text([] { lirf::CheckpointReader r("/dev/null"); }), "not a regular file (a character device)"));
+  CHECK(contains(error_text([&] { lirf::CheckpointReader r(dir.path); }), "not a regular file (a directory)"));
+}
+
+namespace {
+// A sparse file of `size` bytes whose first bytes are `head`; REQUIREs that it takes almost no
+// disk, so the test never fills a disk that does not do sparse files.
+void sparse_file(const fs::path& p, const std::vector<unsigned char>& head, std::uint64_t size) {
+  write_bytes(p, head);
+  fs::resize_file(p, size);
+  struct ::stat st {};
+  REQUIRE(::stat(p.c_str(), &st) == 0);
+  REQUIRE(static_cast<std::uint64_t>(st.st_size) == size);
+  REQUIRE_MESSAGE(static_cast<std::uint64_t>(st.st_blocks) * 512 < (std::uint64_t{16} << 20),
+                  "the file system does not keep the file sparse");
+}
+}  // namespace
+
+// Reading a whole file sized by its apparent size allocated 64 GiB before looking at a byte.
+// The reader must look at the header first and bound what it allocates by what the header
+// and the file can hold; a single request above 16 MiB fails the test (the cap turns it into
+// std::bad_alloc before malloc, so unfixed code fails cleanly instead of exhausting memory).
+TEST_CASE("a checkpoint with a huge apparent size is refused from its header without allocating it") {
+  TempDir dir("io_sparse");
+  // 64 GiB, or more than this machine's memory if it has more: a file no machine here can load.
+  const auto memory = static_cast<std::uint64_t>(::sysconf(_SC_PHYS_PAGES)) * static_cast<std::uint64_t>(::sysconf(_SC_PAGE_SIZE));
+  const std::uint64_t huge = std::max<std::uint64_t>(std::uint64_t{64} << 30, (memory / (1u << 30) + 1) << 30);
+  const auto good = small_checkpoint().bytes();
+  // The header of a valid checkpoint that claims to be `huge` bytes long.
+  std::vector<unsigned char> claims(good.begin(), good.begin() + 24);
+  for (int i = 0; i < 8; ++i) claims[16 + i] = static_cast<unsigned char>(huge >> (8 * i));
+
+  struct Case {
+    const char* file;
+    std::vector<unsigned char> head;
+    const char* expect;
+  };
+  const Case cases[] = {
+      {"zeros.ckpt", {}, "bad magic"},                       // truncate -s 64G
+      {"grown.ckpt", good, "trailing bytes"},                // a good checkpoint, extended
+      {"claims.ckpt", claims, "more than this machine's memory"},  // a header that agrees with the size
+  };
+  for (const Case& c : cases) {
+    const std::string file = c.file;
+    CAPTURE(file);
+    const fs::path p = dir.path / c.file;
+    sparse_file(p, c.head, huge);
+    std::string msg;
+    const auto start = std::chrono::steady_clock::now();
+    reset_largest_allocation();
+    {
+      AllocationCap cap(std::size_t{16} << 20);
+      msg = error_text([&] { lirf::CheckpointReader r(p); });
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    CHECK(largest_allocation() < (std::size_t{1} << 20));
+    CHECK(seconds < 5.0);  // not read through either
+    CHECK_MESSAGE(contains(msg, c.expect), msg);
+    CHECK(contains(msg, p.string()));
+    fs::remove(p);
+  }
+}
+
+namespace {
+// A PID that is certainly dead: a child that has exited and been reaped.
+pid_t reaped_child() {
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) ::_exit(0);
+  int status = 0;
+  REQUIRE(::waitpid(pid, &status, 0) == pid);
+  return pid;
+}
+long pid_max() {
+  std::ifstream in("/proc/sys/kernel/pid_max");
+  long v = 0;
+  in >> v;
+  return v > 0 ? v : 4194304;  // the kernel's largest pid_max
+}
+}  // namespace
+
+// A write killed between creating its temporary and the rename leaves <target>.tmp.PID.N
+// behind. The next write to the same target removes those of dead processes (kill(PID, 0)
+// fails with ESRCH) and nothing else: not a live process's (this one's), not other targets',
+// not names that merely look alike, not directories or symlinks.
+TEST_CASE("stale checkpoint temporaries of dead writers are swept at the next write and live ones kept") {
+  TempDir dir("io_sweep");
+  const std::string dead_high = std::to_string(pid_max() + 1);  // above pid_max: never a process
+  const std::string dead_child = std::to_string(reaped_child());
+  const std::string self = std::to_string(::getpid());
+  const std::vector<unsigned char> junk(4096, 0xab);
+  const std::vector<std::string> stale = {"stage.ckpt.tmp." + dead_high + ".0", "stage.ckpt.tmp." + dead_child + ".17"};
+  const std::vector<std::string> kept = {
+      "stage.ckpt.tmp." + self + ".999999",  // a live writer: this process
+      "stage.ckpt.tmp.1.0",                  // PID 1 is always alive
+      "other.ckpt.tmp." + dead_high + ".0",  // another target's
+      "stage.ckpt.tmp." + dead_high + ".0.bak",
+      "stage.ckpt.tmp." + dead_high + ".",
+      "stage.ckpt.tmp." + dead_high,
+      "stage.ckpt.tmp.+" + dead_high + ".0",
+      "stage.ckpt.tmp." + dead_high + ".x",
+      "stage.ckpt.tmp..0",
+      "xstage.ckpt.tmp." + dead_high + ".0",
+      "stage.ckpt.tmp.0." + dead_high,  // PID 0 is not a process but means "my group" to kill()
+      "stage.ckpt.tmp.0" + dead_high + ".0",  // not as a writer spells its PID
+      "stage.ckpt.tmp." + dead_high + ".00",
+      "stage.ckpt.tmp.99999999999999999999.0",  // no pid_t
+  };
+  for (const auto& name : stale) write_bytes(dir.path / name, junk);
+  for (const auto& name : kept) write_bytes(dir.path / name, junk);
+  fs::create_directory(dir.path / ("stage.ckpt.tmp." + dead_high + ".1"));
+  write_bytes(dir.path / "elsewhere", junk);
+  fs::create_symlink(dir.path / "elsewhere", dir.path / ("stage.ckpt.tmp." + dead_high + ".2"));
+
+  small_checkpoint().write(dir.path / "stage.ckpt");
+
+  std::set<std::string> expected(kept.begin(), kept.end());
+  expected.insert({"stage.ckpt", "stage.ckpt.tmp." + dead_high + ".1", "elsewhere", "stage.ckpt.tmp." + dead_high + ".2"});
+  CHECK(dir.listing() == expected);
+  for (const auto& name : stale) CHECK_MESSAGE(!fs::exists(dir.path / name), name);
+  CHECK(read_bytes(dir.path / "elsewhere") == junk);  // a symlink's target is never touched
+  CHECK(lirf::CheckpointReader(dir.path / "stage.ckpt").get_string("env") == "pendulum");
+}
+
+// The checks a loader runs on what a checkpoint gave it before using it (issue 19.8: an
+// empty P, a negative counter or NaN parameters loaded and failed a minute later).
+TEST_CASE("require_finite and ranged integers name the entry and the value") {
+  lirf::CheckpointWriter w;
+  lirf::Vector params = lirf::Vector::LinSpaced(5, 0, 1);
+  params[3] = std::numeric_limits<float>::quiet_NaN();
+  Eigen::MatrixXd states = Eigen::MatrixXd::Zero(3, 4);
+  states(2, 1) = -std::numeric_limits<double>::infinity();
+  w.put("sac/actor", params);
+  w.put("positives", states);
+  w.put_int("updates", -3);
+  w.put_int("next", 7);
+  const auto r = lirf::CheckpointReader::from_bytes(w.bytes(), "stage.ckpt");
+
+  const std::string nan = error_text([&] { lirf::require_finite(r.get<lirf::Vector>("sac/actor"), "load", "sac/actor"); });
+  CHECK_MESSAGE(nan == "load: sac/actor must be finite (got nan at index 3)", nan);
+  const std::string inf = error_text([&] { lirf::require_finite(r.get<Eigen::MatrixXd>("positives"), "load", "positives"); });
+  CHECK_MESSAGE(inf == "load: positives must be finite (got -inf at row 2, column 1)", inf);
+  CHECK_NOTHROW(lirf::require_finite(lirf::Vector::Zero(0), "load", "empty"));
+  CHECK_NOTHROW(lirf::require_finite(Eigen::MatrixXd::Ones(2, 2), "load", "ones"));
+  CHECK(contains(error_text([&] { lirf::require_each(lirf::Vec<2>(1, -1), [](float v) { return v >= 0; }, "f", "v must be >= 0"); }),
+                 "f: v must be >= 0 (got -1 at index 1)"));
+  lirf::require_finite(1.5, "the scalar overload", "still works");
+
+  const std::string negative = error_text([&] { r.get_int("updates", 0, std::numeric_limits<std::int64_t>::max()); });
+  CHECK_MESSAGE(contains(negative, "checkpoint stage.ckpt: entry 'updates' must be in [0, 9223372036854775807] (got -3)"), negative);
+  CHECK(r.get_int("next", 0, 7) == 7);
+  CHECK(contains(error_text([&] { r.get_int("next", 0, 6); }), "(got 7)"));
+  CHECK(contains(error_text([&] { r.get_int("missing", 0, 6); }), "no entry named 'missing'"));
 }
 
 // ---- CSV ----------------------------------------------------------------------------------------

@@ -1,14 +1,19 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
-#include <algorithm>
-
+#include "lirf/io/checkpoint.hpp"
 #include "lirf/nn/adam.hpp"
 #include "lirf/nn/deep_sets.hpp"
 #include "lirf/nn/mlp.hpp"
+#include "support/error_text.hpp"
 
 namespace {
 
@@ -297,4 +302,153 @@ TEST_CASE("Adam follows the PyTorch formula element by element including the sca
   lirf::Adam opt(4, {});
   lirf::Vector p = lirf::Vector::Zero(3), g = lirf::Vector::Zero(3);
   CHECK_THROWS_AS(opt.step(p, g), lirf::Error);
+}
+
+// ---- invariants through the public interface ----------------------------------------------------
+
+// backward() read its input as In x batch whatever its real shape: a 2-row input to a 3-input
+// network was read 4 floats past its end (heap-buffer-overflow under ASan).
+TEST_CASE("Mlp backward rejects an input whose rows differ from in_dim") {
+  lirf::Rng rng(41);
+  Net net(rng);
+  Net::Cache cache;
+  const lirf::Matrix x = lirf::Matrix::Random(3, 4), dy = lirf::Matrix::Random(2, 4);
+  net.forward(x, cache);
+  lirf::Vector grad = lirf::Vector::Zero(Net::num_params);
+  lirf::Matrix dx;
+  for (Eigen::Index rows : {2, 4}) {
+    CAPTURE(rows);
+    const lirf::Matrix bad = lirf::Matrix::Random(rows, 4);
+    const std::string msg = error_text([&] { net.backward(bad, cache, dy, &grad, &dx); });
+    CHECK_MESSAGE(contains(msg, "Mlp::backward: input rows differ from in_dim 3 (got " + std::to_string(rows) + ")"), msg);
+    CHECK_THROWS_AS(Net::backward_with(net.params().data(), bad, cache, dy, grad.data(), &dx), lirf::Error);
+    CHECK_THROWS_AS(Net::backward_with<1>(net.params().data(), bad, cache, dy, nullptr, &dx), lirf::Error);
+    Net::Cache work;
+    lirf::Matrix dx_cols = lirf::Matrix::Zero(1, 4);
+    const int cols[] = {0, 2};
+    CHECK_THROWS_AS(net.backward_columns<1>(bad, cache, dy, cols, 2, work, dx_cols), lirf::Error);
+  }
+  CHECK((grad.array() == 0).all());  // refused before touching anything
+  // A column that is not in the batch.
+  Net::Cache work;
+  lirf::Matrix dx_cols = lirf::Matrix::Zero(1, 4);
+  for (int bad_col : {-1, 4}) {
+    const int cols[] = {0, bad_col};
+    const std::string msg = error_text([&] { net.backward_columns<1>(x, cache, dy, cols, 2, work, dx_cols); });
+    CHECK_MESSAGE(contains(msg, "column index outside the batch of 4 (got " + std::to_string(bad_col) + ")"), msg);
+  }
+  const int none[] = {0};
+  CHECK_THROWS_AS(net.backward_columns<1>(x, cache, dy, none, 5, work, dx_cols), lirf::Error);  // n > batch
+  CHECK_THROWS_AS(net.backward_columns<1>(x, cache, dy, none, -1, work, dx_cols), lirf::Error);
+  // The right shape still works.
+  net.backward(x, cache, dy, &grad, &dx);
+  CHECK(dx.rows() == 3);
+}
+
+// DeepSets::backward took the batch size from its input alone: an input wider than the last
+// forward's batch read gradients past the end of its cache.
+TEST_CASE("DeepSets backward rejects an input other than the last forward's shape") {
+  lirf::Rng rng(42);
+  Sets net(rng);
+  Sets::Cache cache;
+  const lirf::Matrix x = lirf::Matrix::Random(14, 4), dy = lirf::Matrix::Random(1, 4);
+  net.forward(x, cache);
+  lirf::Vector grad = lirf::Vector::Zero(Sets::num_params);
+  lirf::Matrix dx;
+  const std::string wide = error_text([&] { net.backward(lirf::Matrix::Random(14, 6), cache, dy, &grad, &dx); });
+  CHECK_MESSAGE(contains(wide, "DeepSets::backward"), wide);
+  CHECK(contains(wide, "(got 6)"));
+  CHECK_THROWS_AS(net.backward(lirf::Matrix::Random(14, 2), cache, dy, &grad, &dx), lirf::Error);
+  const std::string rows = error_text([&] { net.backward(lirf::Matrix::Random(13, 4), cache, dy, &grad, &dx); });
+  CHECK_MESSAGE(contains(rows, "input rows differ from in_dim 14 (got 13)"), rows);
+  CHECK((grad.array() == 0).all());
+  net.backward(x, cache, dy, &grad, &dx);
+  CHECK(dx.cols() == 4);
+}
+
+namespace {
+// Whether a network's parameter vector can change size from outside it (it could when params()
+// handed out a Vector&, which forward() then read as num_params long).
+template <class N>
+constexpr bool params_resizable = requires(N& n) { n.params().conservativeResize(Eigen::Index{1}); } ||
+                                  std::is_lvalue_reference_v<decltype(std::declval<N&>().params())>;
+}  // namespace
+
+TEST_CASE("a network's parameters cannot be resized through its public interface") {
+  CHECK_FALSE(params_resizable<Net>);
+  CHECK_FALSE(params_resizable<Sets>);
+  CHECK_FALSE(params_resizable<lirf::Mlp<16, 80, 48, 1>>);
+  // Writing in place through params() still works and is seen by forward().
+  lirf::Rng rng(43);
+  Net net(rng);
+  Net::Cache cache;
+  const lirf::Matrix x = lirf::Matrix::Random(3, 2);
+  const lirf::Matrix before = net.forward(x, cache);
+  net.params()[Net::bias_offset(2)] += 1.0f;
+  CHECK((net.forward(x, cache).row(0) - before.row(0)).cwiseAbs().minCoeff() == doctest::Approx(1.0f));
+  CHECK(net.params().size() == Net::num_params);
+  CHECK(std::as_const(net).params().size() == Net::num_params);
+}
+
+TEST_CASE("set_params replaces a network's parameters and refuses another size") {
+  lirf::Rng rng(44);
+  Net a(rng), b(rng);
+  CHECK(a.params() != b.params());
+  a.set_params(b.params());
+  CHECK(a.params() == b.params());
+  a.set_params(2 * b.params());  // any expression of the right size
+  CHECK(a.params() == 2 * b.params());
+  const lirf::Vector keep = a.params();
+  for (Eigen::Index n : {Eigen::Index{0}, Net::num_params - 1, Net::num_params + 1}) {
+    const std::string msg = error_text([&] { a.set_params(lirf::Vector::Zero(n)); });
+    CHECK_MESSAGE(contains(msg, "Mlp::set_params: parameter vector size differs from num_params " +
+                                    std::to_string(Net::num_params) + " (got " + std::to_string(n) + ")"),
+                  msg);
+  }
+  CHECK(a.params() == keep);
+  Sets s(rng), t(rng);
+  s.set_params(t.params());
+  CHECK(s.params() == t.params());
+  CHECK(contains(error_text([&] { s.set_params(lirf::Vector::Zero(3)); }), "DeepSets::set_params"));
+}
+
+// A step count of 2^63 - 1 was accepted and the next step overflowed (undefined behaviour); a
+// checkpoint carrying it loaded, as did NaN or negative moments.
+TEST_CASE("Adam set_state refuses step counts that could overflow and moments that are not finite or negative") {
+  lirf::Adam opt(3, {});
+  const lirf::Vector m = lirf::Vector::Constant(3, 0.5f), v = lirf::Vector::Constant(3, 0.25f);
+  const std::int64_t max = std::numeric_limits<std::int64_t>::max();
+  for (std::int64_t t : {max, max - 1'000'000, std::int64_t{1} << 62 | 1, std::int64_t{-1}, std::numeric_limits<std::int64_t>::min()}) {
+    const std::string msg = error_text([&] { opt.set_state(m, v, t); });
+    CHECK_MESSAGE(contains(msg, "Adam::set_state: step count must be in [0, 4611686018427387904] (got " + std::to_string(t) + ")"), msg);
+  }
+  lirf::Vector bad = m;
+  bad[2] = std::numeric_limits<float>::quiet_NaN();
+  CHECK(contains(error_text([&] { opt.set_state(bad, v, 5); }), "first moment must be finite (got nan at index 2)"));
+  bad[2] = -std::numeric_limits<float>::infinity();
+  CHECK(contains(error_text([&] { opt.set_state(bad, v, 5); }), "first moment must be finite (got -inf at index 2)"));
+  CHECK(contains(error_text([&] { opt.set_state(m, bad, 5); }), "second moment must be finite and >= 0 (got -inf at index 2)"));
+  lirf::Vector negative = v;
+  negative[1] = -1e-30f;
+  CHECK(contains(error_text([&] { opt.set_state(m, negative, 5); }), "second moment must be finite and >= 0 (got -1e-30 at index 1)"));
+  CHECK(contains(error_text([&] { opt.set_state(lirf::Vector::Zero(2), v, 5); }), "moment size differs"));
+  CHECK(opt.steps() == 0);  // nothing refused changed the state
+  CHECK((opt.first_moment().array() == 0).all());
+  // The largest accepted count still steps, and the moments are taken as given.
+  opt.set_state(m, v, std::int64_t{1} << 62);
+  lirf::Vector p = lirf::Vector::Zero(3), g = lirf::Vector::Ones(3);
+  opt.step(p, g);
+  CHECK(opt.steps() == (std::int64_t{1} << 62) + 1);
+  CHECK(p.allFinite());
+  lirf::Vector zero_v = v;
+  zero_v[0] = -0.0f;  // a signed zero is >= 0
+  CHECK_NOTHROW(opt.set_state(m, zero_v, 0));
+
+  // The same through a checkpoint, as a resume would load it.
+  lirf::CheckpointWriter w;
+  w.put("opt/m", m);
+  w.put("opt/v", v);
+  w.put_int("opt/t", max);
+  const auto r = lirf::CheckpointReader::from_bytes(w.bytes());
+  CHECK_THROWS_AS(opt.set_state(r.get<lirf::Vector>("opt/m"), r.get<lirf::Vector>("opt/v"), r.get_int("opt/t")), lirf::Error);
 }

@@ -81,7 +81,7 @@ inline lirf::LirfPipelineConfig tiny_pipeline(std::uint64_t seed = 7) {
 template <class L>
 std::vector<lirf::Vector> learned_numbers(L& l) {
   std::vector<lirf::Vector> out;
-  l.visit_state([&](const char*, lirf::Vector& p) { out.push_back(p); });
+  l.visit_state([&](const char*, lirf::ParamsRef p) { out.push_back(p); });
   l.visit_optimisers([&](const char*, lirf::Adam& a) {
     out.push_back(a.first_moment());
     out.push_back(a.second_moment());

@@ -128,14 +128,14 @@ concept SerializableState =
 // ---- Checkpointable ---------------------------------------------------------------------------
 
 // A component whose learned numbers can be saved, loaded and copied (Sac, SuccessClassifier).
-// visit_state(v) calls v(name, Vector&) for every learned parameter vector, and
+// visit_state(v) calls v(name, ParamsRef) for every learned parameter vector, and
 // visit_optimisers(v) calls v(name, Adam&) for every optimiser (nn/adam.hpp; a learner without
 // one visits none): the same names in the same order on every call and every instance of the
 // type, since saving, loading and copying pair them up by that order. Loading writes through
 // the references; anything derived from those numbers must follow them.
 template <class L>
 concept Checkpointable = requires(L& l) {
-  l.visit_state([](const char*, Vector&) {});
+  l.visit_state([](const char*, ParamsRef) {});
   l.visit_optimisers([](const char*, auto&) {});
 };
 

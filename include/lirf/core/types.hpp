@@ -11,6 +11,10 @@ template <int R, int C> using Mat = Eigen::Matrix<Scalar, R, C>;
 template <int R> using Batch = Eigen::Matrix<Scalar, R, Eigen::Dynamic>;
 using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
 using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+// What visit_state() hands a visitor for each learned vector (core/extension.hpp): a network's
+// fixed-length params() (nn/network.hpp) or a plain Vector member, in place and not resizable
+// either way, so a visitor cannot break the length the owner relies on.
+using ParamsRef = Eigen::Ref<Vector>;
 
 // What an environment returns from step(). `terminal` means the episode ended in an absorbing
 // state (no bootstrapping); running out of the horizon is not terminal and is decided by the

@@ -22,11 +22,17 @@
 //     i64:            8 bytes, two's complement
 //     string:         u64 length m, then m bytes (any bytes, NUL included)
 //
-// A file is written to a temporary in the target's directory, fsync'ed, and renamed over the
-// target, so a reader sees either the old checkpoint or the new one, never a torn file. The
-// reader validates the whole file up front and bounds every length by the bytes that remain,
-// so hostile or damaged input gives lirf::Error, never undefined behaviour.
+// A file is written to a temporary <target>.tmp.<pid>.<n> in the target's directory, fsync'ed,
+// and renamed over the target, so a reader sees either the old checkpoint or the new one, never
+// a torn file. Temporaries left by writers that died before the rename are removed at the next
+// write to the same target. The reader validates the whole file up front and bounds every
+// length by the bytes that remain, so hostile or damaged input gives lirf::Error, never
+// undefined behaviour. Reading a file, it refuses anything but a regular file before opening
+// it (a FIFO would block), checks the header against the file's size, and verifies the
+// checksum in a fixed-size buffer before it allocates the file's size (at most the machine's
+// physical memory), so a file's apparent size alone never allocates.
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -43,12 +49,14 @@
 #include <set>
 #include <span>
 #include <string>
+#include <string_view>
 #include <system_error>
 #include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "lirf/core/error.hpp"
+#include "lirf/core/memory.hpp"
 
 namespace lirf {
 
@@ -122,6 +130,42 @@ inline void check_name(const std::string& name, const std::string& where) {
     if (c < 0x20 || c == 0x7f) throw Error(where, "entry name contains a control character", name);
 }
 
+// What a path that is not a regular file is, for the error message.
+inline const char* file_type_text(mode_t mode) {
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a file";
+}
+
+// A decimal number as std::to_string writes it (digits only, no sign, no leading zero), or
+// -1: the sweep of stale temporaries accepts nothing a writer could not have produced.
+inline long long canonical_decimal(std::string_view s, long long max) {
+  if (s.empty() || (s.size() > 1 && s[0] == '0')) return -1;
+  long long v = 0;
+  for (char c : s) {
+    if (c < '0' || c > '9') return -1;
+    v = v * 10 + (c - '0');  // v <= max < 2^32 before this step: no overflow
+    if (v > max) return -1;
+  }
+  return v;
+}
+
+// Up to n bytes at `offset`; fewer only at the end of the file.
+inline std::size_t read_at(int fd, std::uint64_t offset, unsigned char* buf, std::size_t n, const std::string& where) {
+  std::size_t got = 0;
+  while (got < n) {
+    const ::ssize_t k = ::pread(fd, buf + got, n - got, static_cast<off_t>(offset + got));
+    if (k < 0 && errno == EINTR) continue;
+    if (k < 0) throw Error(where, "cannot read", errno_text(errno));
+    if (k == 0) break;
+    got += static_cast<std::size_t>(k);
+  }
+  return got;
+}
+
 inline std::string shape_text(std::int64_t rows, std::int64_t cols) {
   auto dim = [](std::int64_t d) { return d == Eigen::Dynamic ? std::string("?") : std::to_string(d); };
   return dim(rows) + "x" + dim(cols);
@@ -134,6 +178,7 @@ class AtomicFile {
   explicit AtomicFile(const std::filesystem::path& target, std::string where = {})
       : where_(where.empty() ? "CheckpointWriter::write(" + target.string() + ")" : std::move(where)), target_(target) {
     if (target_.filename().empty()) throw Error(where_, "path has no file name", target_.string());
+    sweep_stale_temporaries();
     // Same directory as the target: rename is atomic only within one file system.
     static std::atomic<unsigned> counter{0};
     for (int attempt = 0; attempt < 100; ++attempt) {
@@ -189,6 +234,35 @@ class AtomicFile {
   }
 
  private:
+  // A write killed between creating its temporary and the rename (kill -9, a crash, power loss)
+  // leaves <target>.tmp.<pid>.<n>, up to a checkpoint's size, that nothing else removes. Those
+  // of dead writers go here: exact names only (as the constructor spells them), regular files
+  // only (never a symlink's target), and only where kill(pid, 0) fails with ESRCH, so no live
+  // process's temporary (this one's included) is touched; a PID reused since counts as alive
+  // and its temporary waits for a later write. Best effort: a failure to list or remove never
+  // fails the write. (kill() sees this PID namespace: writers in another container sharing the
+  // directory are not told apart.)
+  void sweep_stale_temporaries() const {
+    namespace fs = std::filesystem;
+    const fs::path dir = target_.has_parent_path() ? target_.parent_path() : fs::path(".");
+    const std::string prefix = target_.filename().string() + ".tmp.";
+    std::error_code ec;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string name = it->path().filename().string();
+      if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+      const std::string_view rest = std::string_view(name).substr(prefix.size());
+      const std::size_t dot = rest.find('.');
+      if (dot == std::string_view::npos) continue;
+      const long long pid = canonical_decimal(rest.substr(0, dot), std::numeric_limits<pid_t>::max());
+      const long long n = canonical_decimal(rest.substr(dot + 1), std::numeric_limits<unsigned>::max());
+      if (pid <= 0 || n < 0) continue;  // pid 0 would mean "my process group" to kill()
+      std::error_code sec;
+      if (fs::symlink_status(it->path(), sec).type() != fs::file_type::regular || sec) continue;
+      if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+      fs::remove(it->path(), sec);
+    }
+  }
+
   std::string where_;
   std::filesystem::path target_, temp_;
   int fd_ = -1;
@@ -376,6 +450,15 @@ class CheckpointReader {
   std::int64_t get_int(const std::string& name) const {
     return static_cast<std::int64_t>(ckpt_detail::get_le<std::uint64_t>(at(entry(name, ckpt_detail::Kind::integer))));
   }
+  // The same, refused unless in [min, max]: for counters and positions a resume relies on
+  // (a negative update count, a ring position past its capacity).
+  std::int64_t get_int(const std::string& name, std::int64_t min, std::int64_t max) const {
+    const std::int64_t v = get_int(name);
+    if (v < min || v > max)
+      throw Error(where_, "entry '" + name + "' must be in [" + std::to_string(min) + ", " + std::to_string(max) + "]",
+                  std::to_string(v));
+    return v;
+  }
   std::string get_string(const std::string& name) const {
     const Entry& e = entry(name, ckpt_detail::Kind::string);
     const unsigned char* p = at(e);
@@ -394,28 +477,84 @@ class CheckpointReader {
     parse();
   }
 
+  // Reads a checkpoint file without ever allocating for a size it was only told about: the type
+  // is checked before any open (opening a FIFO blocks until a writer comes), the header against
+  // the file's size, that size against the machine's memory, and the checksum in a fixed-size
+  // buffer; only a file that passes all four is read whole, and parse() then checks every byte
+  // of what was read (the file may have changed in between).
   static std::vector<unsigned char> read_file(const std::filesystem::path& path) {
+    using namespace ckpt_detail;
     const std::string where = "checkpoint " + path.string();
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) throw Error(where, "cannot open", ckpt_detail::errno_text(errno));
+    struct ::stat st {};
+    if (::stat(path.c_str(), &st) != 0) throw Error(where, "cannot open", errno_text(errno));
+    if (!S_ISREG(st.st_mode)) throw Error(where, std::string("not a regular file (") + file_type_text(st.st_mode) + ")", "");
+    // O_NONBLOCK: should the path have become a FIFO since, open() returns at once and fstat
+    // refuses it; on a regular file the flag changes nothing.
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0) throw Error(where, "cannot open", errno_text(errno));
     struct Closer {
       int fd;
       ~Closer() { ::close(fd); }
     } closer{fd};
-    struct ::stat st {};
-    if (::fstat(fd, &st) != 0) throw Error(where, "cannot stat", ckpt_detail::errno_text(errno));
-    if (!S_ISREG(st.st_mode)) throw Error(where, "not a regular file", "");
-    std::vector<unsigned char> bytes(static_cast<std::size_t>(st.st_size));
-    std::size_t got = 0;
-    while (got < bytes.size()) {
-      const ::ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
-      if (n < 0 && errno == EINTR) continue;
-      if (n < 0) throw Error(where, "cannot read", ckpt_detail::errno_text(errno));
-      if (n == 0) break;  // the file shrank meanwhile: parse() reports the truncation
-      got += static_cast<std::size_t>(n);
+    if (::fstat(fd, &st) != 0) throw Error(where, "cannot stat", errno_text(errno));
+    if (!S_ISREG(st.st_mode)) throw Error(where, std::string("not a regular file (") + file_type_text(st.st_mode) + ")", "");
+    const auto size = static_cast<std::uint64_t>(st.st_size);
+
+    unsigned char head[kHeaderSize] = {};
+    const std::size_t head_size = read_at(fd, 0, head, static_cast<std::size_t>(std::min<std::uint64_t>(size, kHeaderSize)), where);
+    check_header(head, head_size, head_size < kHeaderSize ? head_size : size, where);  // a short read: as truncated
+    if (size > physical_memory_bytes())
+      throw Error(where, "the file is " + std::to_string(size) + " bytes, more than this machine's memory of " +
+                             std::to_string(physical_memory_bytes()) + " bytes",
+                  "");
+    const std::uint64_t body_end = size - kChecksumSize;
+    {
+      std::vector<unsigned char> chunk(static_cast<std::size_t>(std::min<std::uint64_t>(body_end, std::uint64_t{1} << 16)));
+      std::uint64_t h = kFnvOffset, at = 0;
+      while (at < body_end) {
+        const std::size_t want = static_cast<std::size_t>(std::min<std::uint64_t>(chunk.size(), body_end - at));
+        const std::size_t got = read_at(fd, at, chunk.data(), want, where);
+        if (got == 0) break;  // the file shrank meanwhile: parse() reports the truncation
+        h = fnv1a64(std::span(chunk.data(), got), h);
+        at += got;
+      }
+      unsigned char tail[kChecksumSize] = {};
+      if (at == body_end && read_at(fd, body_end, tail, kChecksumSize, where) == kChecksumSize)
+        check_checksum(get_le<std::uint64_t>(tail), h, where);
     }
-    bytes.resize(got);
+    std::vector<unsigned char> bytes(static_cast<std::size_t>(size));
+    bytes.resize(read_at(fd, 0, bytes.data(), bytes.size(), where));
     return bytes;
+  }
+
+  // The fixed header: magic, version and the recorded size against `size`, the bytes there are.
+  // `head` holds the first `available` = min(size, kHeaderSize) of them. Shared by the file
+  // reader (before anything is allocated) and parse(), so both say the same.
+  static void check_header(const unsigned char* head, std::size_t available, std::uint64_t size, const std::string& where) {
+    using namespace ckpt_detail;
+    auto truncated = [&](const char* field) {
+      return Error(where, "truncated at offset " + std::to_string(size) + " reading " + field, std::to_string(size) + " bytes");
+    };
+    if (!std::equal(head, head + std::min(available, sizeof kMagic), std::begin(kMagic)))
+      throw Error(where, "not a lirf checkpoint (bad magic bytes)", "");
+    if (available < sizeof kMagic) throw truncated("the magic bytes");
+    if (available < 12) throw truncated("the format version");
+    const std::uint32_t version = get_le<std::uint32_t>(head + 8);
+    if (version != kVersion)
+      throw Error(where, "unsupported format version, expected " + std::to_string(kVersion), std::to_string(version));
+    if (available < kHeaderSize) throw truncated("the header");
+    const std::uint64_t declared = get_le<std::uint64_t>(head + 16);
+    if (declared < kHeaderSize + kChecksumSize) throw Error(where, "corrupt header: impossible file size", std::to_string(declared));
+    if (size < declared)
+      throw Error(where, "truncated at offset " + std::to_string(size) + ", the header says " + std::to_string(declared) + " bytes",
+                  std::to_string(size) + " bytes");
+    if (size > declared)
+      throw Error(where, "trailing bytes after offset " + std::to_string(declared), std::to_string(size) + " bytes");
+  }
+
+  static void check_checksum(std::uint64_t stored, std::uint64_t computed, const std::string& where) {
+    if (stored != computed)
+      throw Error(where, "checksum mismatch, the file is corrupt: stored " + hex(stored) + ", computed " + hex(computed), "");
   }
 
   // Order matters for useful messages: a file from another format version is reported as such
@@ -424,32 +563,9 @@ class CheckpointReader {
   void parse() {
     using namespace ckpt_detail;
     const std::size_t size = data_.size();
-    auto truncated = [&](const char* field) {
-      return Error(where_, "truncated at offset " + std::to_string(size) + " reading " + field,
-                   std::to_string(size) + " bytes");
-    };
-    if (!std::equal(data_.begin(), data_.begin() + static_cast<std::ptrdiff_t>(std::min(size, sizeof kMagic)),
-                    std::begin(kMagic)))
-      throw Error(where_, "not a lirf checkpoint (bad magic bytes)", "");
-    if (size < sizeof kMagic) throw truncated("the magic bytes");
-    if (size < 12) throw truncated("the format version");
-    const std::uint32_t version = get_le<std::uint32_t>(data_.data() + 8);
-    if (version != kVersion)
-      throw Error(where_, "unsupported format version, expected " + std::to_string(kVersion), std::to_string(version));
-    if (size < kHeaderSize) throw truncated("the header");
-    const std::uint64_t declared = get_le<std::uint64_t>(data_.data() + 16);
-    if (declared < kHeaderSize + kChecksumSize) throw Error(where_, "corrupt header: impossible file size", std::to_string(declared));
-    if (size < declared)
-      throw Error(where_, "truncated at offset " + std::to_string(size) + ", the header says " + std::to_string(declared) + " bytes",
-                  std::to_string(size) + " bytes");
-    if (size > declared)
-      throw Error(where_, "trailing bytes after offset " + std::to_string(declared), std::to_string(size) + " bytes");
+    check_header(data_.data(), std::min(size, kHeaderSize), size, where_);
     const std::size_t body_end = size - kChecksumSize;
-    const std::uint64_t stored = get_le<std::uint64_t>(data_.data() + body_end);
-    const std::uint64_t computed = fnv1a64(std::span(data_.data(), body_end));
-    if (stored != computed)
-      throw Error(where_, "checksum mismatch, the file is corrupt: stored " + hex(stored) + ", computed " + hex(computed),
-                  "");
+    check_checksum(get_le<std::uint64_t>(data_.data() + body_end), fnv1a64(std::span(data_.data(), body_end)), where_);
 
     // The checksum only proves the bytes are as written; a hostile file can still carry a
     // valid checksum, so every length below is checked against what remains.

@@ -3,10 +3,13 @@
 // hyperparameters carry over: p -= lr/(1-b1^t) * m / (sqrt(v)/sqrt(1-b2^t) + eps).
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <string>
 
 #include "lirf/core/error.hpp"
 #include "lirf/core/types.hpp"
 #include "lirf/nn/gemm.hpp"
+#include "lirf/nn/network.hpp"
 
 namespace lirf {
 
@@ -29,15 +32,22 @@ struct AdamConfig {
 
 class Adam {
  public:
+  // The largest step count set_state() takes: 2^62 leaves 2^62 more steps before the count
+  // could overflow (about 146 years at a billion steps a second), so no run can reach it.
+  static constexpr std::int64_t max_steps = std::int64_t{1} << 62;
+
   Adam() = default;
   Adam(Eigen::Index size, AdamConfig cfg) : cfg_(cfg), m_(Vector::Zero(size)), v_(Vector::Zero(size)) {
     cfg_.validate("Adam");
   }
 
-  // One step on `params` given the gradient `grad` of the loss.
-  void step(Vector& params, const Vector& grad) {
+  // One step on `params` (a network's params(), or any Vector) given the gradient `grad`.
+  void step(Eigen::Ref<Vector> params, const Vector& grad) {
     if (params.size() != m_.size() || grad.size() != m_.size())
-      throw Error("Adam::step", "parameter or gradient size differs from the optimiser's", to_text(grad.size()));
+      throw Error("Adam::step", "parameter or gradient size differs from the optimiser's " + to_text(m_.size()),
+                  to_text(params.size()) + " and " + to_text(grad.size()));
+    if (t_ == std::numeric_limits<std::int64_t>::max())
+      throw Error("Adam::step", "step count would overflow", to_text(t_));
     ++t_;
     const auto b1 = static_cast<Scalar>(cfg_.beta1), b2 = static_cast<Scalar>(cfg_.beta2);
     const auto c1 = 1 - b1, c2 = 1 - b2;
@@ -76,10 +86,20 @@ class Adam {
   const Vector& first_moment() const { return m_; }
   const Vector& second_moment() const { return v_; }
   std::int64_t steps() const { return t_; }
+  // Restores the state saved from first_moment(), second_moment() and steps(); refuses (and
+  // changes nothing) unless the sizes match, the step count is in [0, max_steps], the first
+  // moments are finite and the second moments finite and >= 0, so that a damaged or hostile
+  // checkpoint cannot make the next step undefined (an overflowing count) or poison the
+  // parameters (a NaN, or the square root of a negative second moment).
   void set_state(const Vector& m, const Vector& v, std::int64_t t) {
-    require(m.size() == m_.size() && v.size() == v_.size(), "Adam::set_state",
-            "moment size differs from the optimiser's", m.size());
-    require(t >= 0, "Adam::set_state", "step count must be >= 0", t);
+    const char* w = "Adam::set_state";
+    if (m.size() != m_.size() || v.size() != v_.size())
+      throw Error(w, "moment size differs from the optimiser's " + to_text(m_.size()),
+                  to_text(m.size()) + " and " + to_text(v.size()));
+    if (t < 0 || t > max_steps)
+      throw Error(w, "step count must be in [0, " + std::to_string(max_steps) + "]", std::to_string(t));
+    require_finite(m, w, "first moment");
+    require_each(v, [](Scalar x) { return std::isfinite(x) && x >= 0; }, w, "second moment must be finite and >= 0");
     m_ = m; v_ = v; t_ = t;
   }
 

@@ -40,8 +40,15 @@ class DeepSets {
     params_ << phi.params(), rho.params();
   }
 
+  // As Mlp's: read-only, or writable in place at its fixed length; set_params checks the size.
   const Vector& params() const { return params_; }
-  Vector& params() { return params_; }
+  ParamsView params() { return ParamsView(params_.data(), num_params); }
+  void set_params(const Eigen::Ref<const Vector>& p) {
+    if (p.size() != num_params)
+      throw Error("DeepSets::set_params", "parameter vector size differs from num_params " + to_text(num_params),
+                  to_text(p.size()));
+    params_ = p;
+  }
 
   const Matrix& forward(const Matrix& x, Cache& c) const {
     if (x.rows() != in_dim)
@@ -65,6 +72,12 @@ class DeepSets {
   void backward(const Matrix& x, Cache& c, const Matrix& dy, Vector* grad, Matrix* dx) const {
     if (grad != nullptr && grad->size() != num_params)
       throw Error("DeepSets::backward", "gradient vector size differs from num_params " + to_text(num_params), to_text(grad->size()));
+    if (x.rows() != in_dim)
+      throw Error("DeepSets::backward", "input rows differ from in_dim " + to_text(in_dim), to_text(x.rows()));
+    // The batch is the last forward's (the caches are sized for it), whatever x says.
+    if (x.cols() != c.rho_in.cols())
+      throw Error("DeepSets::backward", "input columns differ from the last forward's batch of " + to_text(c.rho_in.cols()),
+                  to_text(x.cols()));
     const Eigen::Index b = x.cols();
     Scalar* g = grad != nullptr ? grad->data() : nullptr;
     Rho::backward_with(params_.data() + Phi::num_params, c.rho_in, c.rho, dy,

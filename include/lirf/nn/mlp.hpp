@@ -79,8 +79,15 @@ class Mlp {
     init_layers<0>(rng);
   }
 
+  // The flat parameter vector: read-only, or writable in place but never resizable (it is
+  // always num_params long; see ParamsView). set_params() replaces it whole, checking the size.
   const Vector& params() const { return params_; }
-  Vector& params() { return params_; }
+  ParamsView params() { return ParamsView(params_.data(), num_params); }
+  void set_params(const Eigen::Ref<const Vector>& p) {
+    if (p.size() != num_params)
+      throw Error("Mlp::set_params", "parameter vector size differs from num_params " + to_text(num_params), to_text(p.size()));
+    params_ = p;
+  }
 
   template <int l> auto weight() const { return weight_at<l>(params_.data()); }
   template <int l> auto bias() const { return bias_at<l>(params_.data()); }
@@ -102,7 +109,7 @@ class Mlp {
   // The same on parameters held elsewhere (composite networks such as DeepSets keep several
   // Mlps in one flat vector). `grad`, if not null, points at num_params accumulators.
   static const Matrix& forward_with(const Scalar* params, const Matrix& x, Cache& c) {
-    if (x.rows() != In) throw Error("Mlp::forward", "input rows differ from in_dim " + to_text(In), to_text(x.rows()));
+    require_rows(x, "Mlp::forward");
     forward_layer<0>(params, x, c);
     return c.out[num_layers - 1];
   }
@@ -112,6 +119,7 @@ class Mlp {
     requires(DxRows > 0 && DxRows <= In)
   static void backward_with(const Scalar* params, const Matrix& x, Cache& c, const Matrix& dy,
                             Scalar* grad, Matrix* dx) {
+    require_rows(x, "Mlp::backward");
     if (dy.rows() != out_dim || dy.cols() != x.cols() || c.out[num_layers - 1].cols() != x.cols())
       throw Error("Mlp::backward", "dy must be out_dim x batch of the last forward", to_text(dy.rows()) + "x" + to_text(dy.cols()));
     if (dx != nullptr) dx->resize(DxRows, x.cols());
@@ -129,8 +137,14 @@ class Mlp {
   void backward_columns(const Matrix& x, const Cache& c, const Matrix& dy, const int* cols, Eigen::Index n,
                         Cache& work, Matrix& dx) const {
     const Eigen::Index b = x.cols();
+    require_rows(x, "Mlp::backward_columns");
     if (dy.rows() != out_dim || dy.cols() != b || c.out[num_layers - 1].cols() != b || dx.rows() != DxRows || dx.cols() != b)
       throw Error("Mlp::backward_columns", "dy and dx must be sized for the batch of the last forward", to_text(b));
+    if (n < 0 || n > b)
+      throw Error("Mlp::backward_columns", "column count outside the batch of " + to_text(b), to_text(n));
+    for (Eigen::Index i = 0; i < n; ++i)  // n compares, beside the gather and backward of n columns below
+      if (cols[i] < 0 || cols[i] >= b)
+        throw Error("Mlp::backward_columns", "column index outside the batch of " + to_text(b), to_text(cols[i]));
     gather_cols<In>(x, cols, n, b, work.in);
     gather_cols<out_dim>(dy, cols, n, b, work.dy);
     gather_layers<0>(c, cols, n, b, work);
@@ -142,6 +156,11 @@ class Mlp {
   }
 
  private:
+  // The input is read as In x x.cols() floats: any other row count would be read past its end.
+  static void require_rows(const Matrix& x, const char* where) {
+    if (x.rows() != In) throw Error(where, "input rows differ from in_dim " + to_text(In), to_text(x.rows()));
+  }
+
   template <int l> void init_layers(Rng& rng) {
     init_uniform_fan_in(Eigen::Map<Mat<dims[l + 1], dims[l]>>(params_.data() + weight_offset(l)), dims[l], rng);
     init_uniform_fan_in(Eigen::Map<Vec<dims[l + 1]>>(params_.data() + bias_offset(l)), dims[l], rng);
@@ -287,8 +306,12 @@ class Mlp {
   Vector params_;
 };
 
-// Polyak averaging of target parameters: target <- (1 - tau) target + tau online.
-inline void polyak_update(Vector& target, const Vector& online, Scalar tau) {
+// Polyak averaging of target parameters: target <- (1 - tau) target + tau online. Takes a
+// network's params() or any Vector.
+inline void polyak_update(Eigen::Ref<Vector> target, const Eigen::Ref<const Vector>& online, Scalar tau) {
+  if (target.size() != online.size())
+    throw Error("polyak_update", "online parameter count differs from the target's " + to_text(target.size()),
+                to_text(online.size()));
   target = (1 - tau) * target + tau * online;
 }
 

@@ -77,14 +77,14 @@ inline void get_adam(const CheckpointReader& r, const std::string& prefix, Adam&
 // <prefix>/<name> for every parameter vector, <prefix>/opt/<name>/{m,v,t} for every optimiser.
 template <Checkpointable L>
 void save_learner(CheckpointWriter& w, const std::string& prefix, L& learner) {
-  learner.visit_state([&](const char* name, Vector& p) { w.put(prefix + "/" + name, p); });
+  learner.visit_state([&](const char* name, ParamsRef p) { w.put(prefix + "/" + name, p); });
   learner.visit_optimisers([&](const char* name, Adam& a) { put_adam(w, prefix + "/opt/" + name, a); });
 }
 
 // Loads in place. Sizes must match the learner's (a network of another shape is an error).
 template <Checkpointable L>
 void load_learner(const CheckpointReader& r, const std::string& prefix, L& learner) {
-  learner.visit_state([&](const char* name, Vector& p) { r.get_into(prefix + "/" + name, p); });
+  learner.visit_state([&](const char* name, ParamsRef p) { r.get_into(prefix + "/" + name, p); });
   learner.visit_optimisers([&](const char* name, Adam& a) { get_adam(r, prefix + "/opt/" + name, a); });
 }
 
@@ -92,12 +92,12 @@ void load_learner(const CheckpointReader& r, const std::string& prefix, L& learn
 // type (fine-tuning pi_T from pi_T^0 without copying its replay buffer).
 template <Checkpointable L>
 void copy_learner(L& from, L& to) {
-  std::vector<Vector*> params;
+  std::vector<ParamsRef> params;
   std::vector<Adam*> opts;
-  from.visit_state([&](const char*, Vector& p) { params.push_back(&p); });
+  from.visit_state([&](const char*, ParamsRef p) { params.push_back(p); });
   from.visit_optimisers([&](const char*, Adam& a) { opts.push_back(&a); });
   std::size_t i = 0, k = 0;
-  to.visit_state([&](const char*, Vector& p) { p = *params.at(i++); });
+  to.visit_state([&](const char*, ParamsRef p) { p = params.at(i++); });
   to.visit_optimisers([&](const char*, Adam& a) {
     const Adam& src = *opts.at(k++);
     a.set_state(src.first_moment(), src.second_moment(), src.steps());

@@ -13,6 +13,7 @@
 
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
+#include "lirf/core/memory.hpp"
 #include "lirf/nn/adam.hpp"
 #include "lirf/nn/mlp.hpp"
 #include "lirf/nn/network.hpp"
@@ -68,17 +69,29 @@ struct ClassifierConfig {
   long positive_capacity = 100'000;  // ring buffers of frames; the oldest are overwritten
   long negative_capacity = 200'000;
 
-  // Throws lirf::Error naming the first field out of range, with its value.
-  void validate() const {
+  // Throws lirf::Error naming the first field out of range, with its value. Sizes are checked
+  // for 1-D frames here and for the real ones by validate(frame_dim), which the classifier calls.
+  void validate() const { validate(1); }
+  // Both frame buffers (capacity x frame_dim floats each) are allocated whole at construction:
+  // together they must fit in the machine's physical memory (lirf/core/memory.hpp). batch_size
+  // is bounded as SacConfig's, for the same reason (activations per sample).
+  void validate(int frame_dim) const {
     const char* w = "ClassifierConfig";
     require(std::isfinite(lr) && lr > 0 && lr < 1, w, "lr must be finite and in (0, 1)", lr);
     require(batch_size >= 2, w, "batch_size must be >= 2 (one positive, one negative)", batch_size);
+    if (batch_size > max_batch_size)
+      throw Error(w, "batch_size must be at most " + to_text(max_batch_size), to_text(batch_size));
     require(std::isfinite(weight_decay) && weight_decay >= 0, w, "weight_decay must be finite and >= 0",
             weight_decay);
     require(std::isfinite(mixup_alpha) && mixup_alpha > 0, w, "mixup_alpha must be finite and > 0", mixup_alpha);
     require(positive_capacity > 0, w, "positive_capacity must be positive", positive_capacity);
     require(negative_capacity > 0, w, "negative_capacity must be positive", negative_capacity);
+    const auto frame = static_cast<std::uint64_t>(frame_dim) * sizeof(Scalar);
+    const auto pos = static_cast<std::uint64_t>(positive_capacity), neg = static_cast<std::uint64_t>(negative_capacity);
+    require_fits_in_memory(pos, frame, w, "positive_capacity");
+    require_fits_in_memory(neg, frame, w, "negative_capacity", bytes_of(pos, frame));
   }
+  static constexpr int max_batch_size = 1 << 20;
 };
 
 struct ClassifierStats {
@@ -127,7 +140,7 @@ class SuccessClassifier {
   using NetworkType = Net;
 
   SuccessClassifier(const ClassifierConfig& cfg, Rng& rng)
-      : cfg_((cfg.validate(), cfg)), pos_(cfg.positive_capacity), neg_(cfg.negative_capacity) {
+      : cfg_((cfg.validate(in_dim), cfg)), pos_(cfg.positive_capacity), neg_(cfg.negative_capacity) {
     net_.init(rng);
     opt_ = Adam(Net::num_params, {.lr = cfg_.lr, .weight_decay = cfg_.weight_decay});
     grad_ = Vector::Zero(Net::num_params);

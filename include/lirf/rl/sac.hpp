@@ -18,6 +18,7 @@
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
 #include "lirf/core/lanes.hpp"
+#include "lirf/core/memory.hpp"
 #include "lirf/nn/adam.hpp"
 #include "lirf/nn/mlp.hpp"
 #include "lirf/rl/replay_buffer.hpp"
@@ -57,17 +58,31 @@ struct SacConfig {
   // forward passes) run side by side on a second thread; the results are bit-identical to 1.
   int threads = 1;
 
-  // Throws lirf::Error naming the first field out of range, with its value.
-  void validate() const {
+  // Throws lirf::Error naming the first field out of range, with its value. Sizes are checked
+  // for the smallest transition (1-D observations and actions) here, and for the real one by
+  // validate(obs_dim, act_dim), which Sac calls.
+  void validate() const { validate(1, 1); }
+  // The replay buffer holds buffer_size transitions (o, a, r, o', terminal) of
+  // (2 obs_dim + act_dim + 2) floats each, allocated whole at construction: their bytes must fit
+  // in the machine's physical memory (lirf/core/memory.hpp). batch_size is at most
+  // max_batch_size: an update keeps every layer's activations and gradients per sample (about
+  // 25 KB a sample for the paper's 3 x 128 networks, so 2^20 samples already need ~25 GB), and
+  // its sampled transitions must fit in memory as well.
+  void validate(int obs_dim, int act_dim) const {
     const char* w = "SacConfig";
     auto lr_ok = [](double v) { return std::isfinite(v) && v > 0 && v < 1; };
     require(lr_ok(actor_lr), w, "actor_lr must be finite and in (0, 1)", actor_lr);
     require(lr_ok(critic_lr), w, "critic_lr must be finite and in (0, 1)", critic_lr);
     require(lr_ok(alpha_lr), w, "alpha_lr must be finite and in (0, 1)", alpha_lr);
     require(batch_size > 0, w, "batch_size must be positive", batch_size);
+    if (batch_size > max_batch_size)
+      throw Error(w, "batch_size must be at most " + to_text(max_batch_size), to_text(batch_size));
     require(std::isfinite(gamma) && gamma >= 0 && gamma <= 1, w, "gamma must be in [0, 1]", gamma);
     require(std::isfinite(tau) && tau > 0 && tau <= 1, w, "tau must be in (0, 1]", tau);
     require(buffer_size > 0, w, "buffer_size must be positive", buffer_size);
+    const auto transition = static_cast<std::uint64_t>(2 * obs_dim + act_dim + 2) * sizeof(Scalar);
+    require_fits_in_memory(static_cast<std::uint64_t>(buffer_size), transition, w, "buffer_size");
+    require_fits_in_memory(static_cast<std::uint64_t>(batch_size), transition, w, "batch_size");
     require(learning_starts >= 0, w, "learning_starts must be >= 0", learning_starts);
     require(train_freq > 0, w, "train_freq must be positive", train_freq);
     require(gradient_steps >= 0, w, "gradient_steps must be >= 0", gradient_steps);
@@ -87,6 +102,7 @@ struct SacConfig {
     require(threads == 1 || threads == 2, w, "threads must be 1 or 2", threads);
   }
   static constexpr int max_exploration_octaves = 16;
+  static constexpr int max_batch_size = 1 << 20;
 };
 
 struct SacStats {
@@ -108,7 +124,7 @@ class Sac {
   using CriticNet = Critic;
   static constexpr int obs_dim = ObsDim, act_dim = ActDim;
 
-  Sac(const SacConfig& cfg, Rng& rng) : cfg_((cfg.validate(), cfg)), replay_(cfg.buffer_size) {
+  Sac(const SacConfig& cfg, Rng& rng) : cfg_((cfg.validate(ObsDim, ActDim), cfg)), replay_(cfg.buffer_size) {
     actor_.init(rng);
     for (auto& q : q_) q.init(rng);
     for (int k = 0; k < 2; ++k) q_target_[k].params() = q_[k].params();
@@ -179,10 +195,20 @@ class Sac {
   // The training loop calls this before each episode: correlated noise starts afresh.
   void begin_episode() { noise_started_ = false; }
 
-  // Stores a transition. `terminal` only for absorbing states, never for time limits.
+  // Stores a transition. `terminal` only for absorbing states, never for time limits. Every
+  // value must be one the policy could act on: finite observations, actions in [-1, 1] (the
+  // tanh-squashed range; float tanh reaches +-1 exactly), a finite reward.
   void observe(const Observation& o, const Action& a, Scalar r, const Observation& o2, bool terminal) {
     if (!std::isfinite(r))
       throw Error("Sac::observe", "non-finite reward at step " + to_text(steps_), to_text(r));
+    // The values as "1 nan 0"; built only on the way to an error.
+    auto values = [](const auto& v) { return to_text(v.transpose().format(Eigen::IOFormat(Eigen::StreamPrecision, Eigen::DontAlignCols, " ", " "))); };
+    if (!o.allFinite())
+      throw Error("Sac::observe", "non-finite observation at step " + to_text(steps_), values(o));
+    if (!o2.allFinite())
+      throw Error("Sac::observe", "non-finite next observation at step " + to_text(steps_), values(o2));
+    if (!(a.array().abs() <= Scalar(1)).all())  // NaN fails <= as well
+      throw Error("Sac::observe", "action outside [-1, 1] at step " + to_text(steps_), values(a));
     replay_.add(o, a, r, o2, terminal);
     ++steps_;
   }
