@@ -7,9 +7,10 @@
 // never crash, throw anything else, take long, or allocate out of proportion to its size.
 // Every 50th input also goes through a real file and must get the same verdict and message.
 //
-// LIRF_FUZZ_ITERATIONS (default 40000, about 30 s under ASan at -O1) and LIRF_FUZZ_SEED (default
-// 1) change the run; a failure names the seed, shape and iteration to replay it. LIRF_FUZZ_VERBOSE=1
-// prints how often each kind of refusal came up (what the mutations reach).
+// LIRF_FUZZ_ITERATIONS (default 200000: about 10 s of CPU under ASan at -O1, 3 s in Release, on
+// the development machine) and LIRF_FUZZ_SEED (default 1) change the run; a failure names the
+// seed, shape and iteration to replay it. LIRF_FUZZ_VERBOSE=1 prints how often each kind of
+// refusal came up (which checks the mutations reach).
 #include <doctest/doctest.h>
 
 #include <Eigen/Core>
@@ -265,7 +266,7 @@ struct Verdict {
 }  // namespace
 
 TEST_CASE("checkpoint reader survives seeded mutations of valid checkpoints under every sanitizer") {
-  const std::uint64_t iterations = env_or("LIRF_FUZZ_ITERATIONS", 40000);
+  const std::uint64_t iterations = env_or("LIRF_FUZZ_ITERATIONS", 200000);
   const std::uint64_t seed = env_or("LIRF_FUZZ_SEED", 1);
   const std::pair<const char*, Bytes> seeds[] = {
       {"every_kind", every_kind()}, {"empty", empty_checkpoint()}, {"learner", learner()}, {"edges", edges()}};
@@ -298,9 +299,10 @@ TEST_CASE("checkpoint reader survives seeded mutations of valid checkpoints unde
       } catch (const std::exception& e) {
         FAIL("seed ", seed, " shape ", shape, " iteration ", it, ": threw a non-lirf exception: ", e.what());
       }
+      // A hang, not a busy machine: the slowest input takes a few ms (30 under ASan).
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       slowest = std::max(slowest, seconds);
-      if (seconds > 2.0) FAIL("seed ", seed, " shape ", shape, " iteration ", it, ": took ", seconds, " s");
+      if (seconds > 10.0) FAIL("seed ", seed, " shape ", shape, " iteration ", it, ": took ", seconds, " s");
       // Names, the index and the entry order grow with the input, at most by a few times it.
       if (largest_allocation() > 8 * input.size() + 4096)
         FAIL("seed ", seed, " shape ", shape, " iteration ", it, ": allocated ", largest_allocation(), " bytes at once for ",
