@@ -62,6 +62,7 @@ TEST_CASE("SacConfig refuses buffer and batch sizes no machine can hold naming t
   const std::string wide = error_text([&] { WideSac sac(c, rng); });
   CHECK_MESSAGE(contains(wide, "SacConfig: buffer_size"), wide);
   CHECK(contains(wide, "x 4136 bytes"));
+  CHECK(contains(error_text([&] { c.validate(0, 1); }), "dimensions must be positive"));
   // Large but possible sizes pass.
   c.buffer_size = 1'000'000;
   CHECK_NOTHROW(c.validate());
@@ -98,6 +99,7 @@ TEST_CASE("ClassifierConfig refuses frame capacities and batches no machine can 
 
   c = {};
   CHECK_NOTHROW(c.validate());
+  CHECK(contains(error_text([&] { c.validate(-4); }), "frame_dim must be positive"));
   CHECK_NOTHROW(SmallClassifier(c, rng));
 }
 

@@ -86,7 +86,8 @@ struct ClassifierConfig {
     require(std::isfinite(mixup_alpha) && mixup_alpha > 0, w, "mixup_alpha must be finite and > 0", mixup_alpha);
     require(positive_capacity > 0, w, "positive_capacity must be positive", positive_capacity);
     require(negative_capacity > 0, w, "negative_capacity must be positive", negative_capacity);
-    const auto frame = static_cast<std::uint64_t>(frame_dim) * sizeof(Scalar);
+    if (frame_dim < 1) throw Error(w, "validate: frame_dim must be positive", to_text(frame_dim));
+    const auto frame = std::uint64_t(frame_dim) * sizeof(Scalar);
     const auto pos = static_cast<std::uint64_t>(positive_capacity), neg = static_cast<std::uint64_t>(negative_capacity);
     require_fits_in_memory(pos, frame, w, "positive_capacity");
     require_fits_in_memory(neg, frame, w, "negative_capacity", bytes_of(pos, frame));

@@ -80,7 +80,9 @@ struct SacConfig {
     require(std::isfinite(gamma) && gamma >= 0 && gamma <= 1, w, "gamma must be in [0, 1]", gamma);
     require(std::isfinite(tau) && tau > 0 && tau <= 1, w, "tau must be in (0, 1]", tau);
     require(buffer_size > 0, w, "buffer_size must be positive", buffer_size);
-    const auto transition = static_cast<std::uint64_t>(2 * obs_dim + act_dim + 2) * sizeof(Scalar);
+    if (obs_dim < 1 || act_dim < 1)
+      throw Error(w, "validate: dimensions must be positive", to_text(obs_dim) + " and " + to_text(act_dim));
+    const auto transition = (2 * std::uint64_t(obs_dim) + std::uint64_t(act_dim) + 2) * sizeof(Scalar);
     require_fits_in_memory(static_cast<std::uint64_t>(buffer_size), transition, w, "buffer_size");
     require_fits_in_memory(static_cast<std::uint64_t>(batch_size), transition, w, "batch_size");
     require(learning_starts >= 0, w, "learning_starts must be >= 0", learning_starts);
@@ -202,7 +204,9 @@ class Sac {
     if (!std::isfinite(r))
       throw Error("Sac::observe", "non-finite reward at step " + to_text(steps_), to_text(r));
     // The values as "1 nan 0"; built only on the way to an error.
-    auto values = [](const auto& v) { return to_text(v.transpose().format(Eigen::IOFormat(Eigen::StreamPrecision, Eigen::DontAlignCols, " ", " "))); };
+    auto values = [](const auto& v) {
+      return to_text(v.transpose().format(Eigen::IOFormat(Eigen::StreamPrecision, Eigen::DontAlignCols, " ", " ")));
+    };
     if (!o.allFinite())
       throw Error("Sac::observe", "non-finite observation at step " + to_text(steps_), values(o));
     if (!o2.allFinite())
