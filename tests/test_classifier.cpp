@@ -1,5 +1,8 @@
 // Unit tests of include/lirf/reward/classifier.hpp and the stage configurations
 // on the toy MiniDoor world (shared fixtures: support/reward_fixtures.hpp).
+#include <climits>
+#include <cstdint>
+
 #include "support/reward_fixtures.hpp"
 
 using namespace reward_test;
@@ -79,7 +82,7 @@ TEST_CASE("classifier step descends the BCE gradient of a balanced batch") {
   d.add_negative(neg);
   auto loss = [&](const lirf::Vector& params) {
     Net n;
-    n.params() = params;
+    n.set_params(params);
     lirf::Matrix x(2, 2);
     x << pos, neg;
     typename Net::Cache c;
@@ -139,3 +142,45 @@ TEST_CASE("classifier separates shut from open doors and mixup draws are Beta di
     CHECK(var == doctest::Approx(1.0 / (4 * (2 * a + 1))).epsilon(0.05));
   }
 }
+
+// Bytes of physical memory, computed here rather than by the header under test.
+static std::uint64_t machine_memory() {
+  return static_cast<std::uint64_t>(::sysconf(_SC_PHYS_PAGES)) * static_cast<std::uint64_t>(::sysconf(_SC_PAGE_SIZE));
+}
+using SmallClassifier = lirf::SuccessClassifier<lirf::Mlp<4, 8, 1>>;
+
+// positive_capacity 2^40 passed validate() and died as std::bad_alloc.
+TEST_CASE("ClassifierConfig refuses frame capacities and batches no machine can hold") {
+  lirf::Rng rng(2);
+  lirf::ClassifierConfig c;
+  c.positive_capacity = 1L << 40;
+  const std::string pos = error_text([&] { c.validate(); });
+  CHECK_MESSAGE(contains(pos, "ClassifierConfig: positive_capacity"), pos);
+  CHECK(contains(pos, "(got 1099511627776)"));
+  CHECK_THROWS_AS(SmallClassifier(c, rng), lirf::Error);  // not std::bad_alloc
+
+  c = {};
+  c.negative_capacity = 1L << 40;
+  CHECK(contains(error_text([&] { c.validate(); }), "ClassifierConfig: negative_capacity"));
+  CHECK_THROWS_AS(SmallClassifier(c, rng), lirf::Error);
+
+  // Each fits alone but not both: the two buffers share the machine.
+  c = {};
+  const std::uint64_t half = machine_memory() / (2 * 4 * sizeof(float)) + 1;  // 4-D frames
+  c.positive_capacity = c.negative_capacity = static_cast<long>(half);
+  const std::string both = error_text([&] { SmallClassifier d(c, rng); });
+  CHECK_MESSAGE(contains(both, "ClassifierConfig"), both);
+  CHECK(contains(both, "physical memory"));
+
+  c = {};
+  c.batch_size = INT_MAX;
+  const std::string batch = error_text([&] { c.validate(); });
+  CHECK_MESSAGE(contains(batch, "ClassifierConfig: batch_size must be at most 1048576 (got 2147483647)"), batch);
+  if (contains(batch, "batch_size")) CHECK_THROWS_AS(SmallClassifier(c, rng), lirf::Error);
+
+  c = {};
+  CHECK_NOTHROW(c.validate());
+  CHECK(contains(error_text([&] { c.validate(-4); }), "frame_dim must be positive"));
+  CHECK_NOTHROW(SmallClassifier(c, rng));
+}
+
