@@ -27,8 +27,8 @@ lirf_test(test_success_guard test_success_guard.cpp)
 lirf_test(test_pendulum test_pendulum.cpp)
 lirf_test(test_io test_io.cpp support/allocation_peak.cpp)
 lirf_test(test_nn test_nn.cpp)
-# The checkpoint reader's seeded mutation fuzzer: a bounded run (200000 inputs, about 10 s of
-# CPU under ASan) in every build CI makes, the sanitizer build included.
+# The checkpoint reader's seeded mutation fuzzer: a fixed number of inputs (bounded time) in
+# every build CI makes, the sanitizer build included.
 lirf_test(test_fuzz_checkpoint fuzz/checkpoint_mutations.cpp support/allocation_peak.cpp LABELS fuzz)
 lirf_test(test_sac test_sac.cpp support/allocation_counter.cpp)
 # The LIRF stages: one test file per header of include/lirf/reward/ (and rl/rollout.hpp).

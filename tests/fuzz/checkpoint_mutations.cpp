@@ -7,9 +7,9 @@
 // never crash, throw anything else, take long, or allocate out of proportion to its size.
 // Every 50th input also goes through a real file and must get the same verdict and message.
 //
-// LIRF_FUZZ_ITERATIONS (default 200000: about 10 s of CPU under ASan at -O1, 3 s in Release, on
-// the development machine) and LIRF_FUZZ_SEED (default 1) change the run; a failure names the
-// seed, shape and iteration to replay it. LIRF_FUZZ_VERBOSE=1 prints how often each kind of
+// LIRF_FUZZ_ITERATIONS (default 200000, sized to keep the ASan build's run short) and
+// LIRF_FUZZ_SEED (default 1) change the run; a failure names the seed, shape and iteration to
+// replay it. LIRF_FUZZ_VERBOSE=1 prints how often each kind of
 // refusal came up (which checks the mutations reach).
 #include <doctest/doctest.h>
 
@@ -299,7 +299,8 @@ TEST_CASE("checkpoint reader survives seeded mutations of valid checkpoints unde
       } catch (const std::exception& e) {
         FAIL("seed ", seed, " shape ", shape, " iteration ", it, ": threw a non-lirf exception: ", e.what());
       }
-      // A hang, not a busy machine: the slowest input takes a few ms (30 under ASan).
+      // A hang, not a busy machine: every input is a few KB, so even a shared CI machine under
+      // ASan reads one in a small fraction of this.
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       slowest = std::max(slowest, seconds);
       if (seconds > 10.0) FAIL("seed ", seed, " shape ", shape, " iteration ", it, ": took ", seconds, " s");
