@@ -1,5 +1,8 @@
 // Unit tests of include/lirf/reward/pipeline.hpp (the composed Alg. 1)
 // on the toy MiniDoor world (shared fixtures: support/reward_fixtures.hpp).
+#include <limits>
+
+#include "support/checkpoint_edit.hpp"
 #include "support/reward_fixtures.hpp"
 
 using namespace reward_test;
@@ -266,6 +269,76 @@ TEST_CASE("a pipeline resumed from any stage checkpoint matches an uninterrupted
   CHECK(done.task_reward_stats().mean_d_star == full.task_reward_stats().mean_d_star);
   done.run();
   CHECK(learned_numbers(done.task_policy()) == learned_numbers(full.task_policy()));
+}
+
+// load() took whatever the checksum sealed: an empty P or N, negative counters and NaN network
+// parameters loaded, and failed a stage later in training or evaluation.
+TEST_CASE("pipeline load refuses what no run produces naming the entry and the value") {
+  TempDir dir("reward_load_checks");
+  const auto good = dir.path / "good.ckpt", bad = dir.path / "bad.ckpt";
+  {
+    World env;
+    TinyLirf lirf(env, tiny_pipeline(5));
+    lirf.run(good);
+  }
+  // The message load() gives for `good` with one entry replaced by what put writes ("" if none).
+  auto load_with = [&](const std::string& key, auto put, lirf::Stage last = lirf::Stage::lirf) {
+    fs::copy_file(good, bad, fs::copy_options::overwrite_existing);
+    edit_checkpoint(bad, [&](const std::string& name, lirf::CheckpointWriter& w) {
+      if (name != key) return false;
+      put(w);
+      return true;
+    });
+    World env;
+    TinyLirf lirf(env, tiny_pipeline(5));
+    const std::string text = error_text([&] { lirf.load(bad, last); });
+    return text == "<no lirf::Error>" ? std::string() : text;
+  };
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::string actor = load_with("task0/actor", [&](lirf::CheckpointWriter& w) {
+    lirf::Vector p = lirf::CheckpointReader(good).get<lirf::Vector>("task0/actor");
+    p[3] = nan;
+    w.put("task0/actor", p);
+  });
+  CHECK_MESSAGE(contains(actor, "entry 'task0/actor' must be finite (got nan at index 3)"), actor);
+  CHECK(contains(actor, bad.string()));
+  const std::string probe = load_with("probe/log_alpha", [&](lirf::CheckpointWriter& w) {
+    w.put("probe/log_alpha", lirf::Vector::Constant(1, std::numeric_limits<float>::infinity()));
+  });
+  CHECK_MESSAGE(contains(probe, "entry 'probe/log_alpha' must be finite (got inf at index 0)"), probe);
+
+  auto put_int = [](const char* key, std::int64_t v) { return [=](lirf::CheckpointWriter& w) { w.put_int(key, v); }; };
+  const std::string updates = load_with("classifier/updates", put_int("classifier/updates", -1));
+  CHECK_MESSAGE(contains(updates, "entry 'classifier/updates' must be in [0, 9007199254740992] (got -1)"), updates);
+  CHECK(contains(load_with("irf/episodes", put_int("irf/episodes", -40)), "entry 'irf/episodes' must be in [0,"));
+  CHECK(contains(load_with("lirf/episodes", put_int("lirf/episodes", std::int64_t{1} << 60)), "(got 1152921504606846976)"));
+  const std::string part = load_with("irf/positive_episodes", put_int("irf/positive_episodes", 41));
+  CHECK_MESSAGE(contains(part, "entry 'irf/positive_episodes' must be at most 'irf/episodes' = 40 (got 41)"), part);
+  CHECK(contains(load_with("lirf/retried", put_int("lirf/retried", 31)), "'lirf/retried' must be at most 'lirf/episodes'"));
+  const std::string steps = load_with("task/opt/q1/t", put_int("task/opt/q1/t", std::numeric_limits<std::int64_t>::max()));
+  CHECK_MESSAGE(contains(steps, "entry 'task/opt/q1': step count must be in [0, 4611686018427387904]"), steps);
+  const std::string d = load_with("lirf/mean_d_star", [](lirf::CheckpointWriter& w) { w.put_scalar("lirf/mean_d_star", 1.5); });
+  CHECK_MESSAGE(contains(d, "entry 'lirf/mean_d_star' must be a probability in [0, 1] (got 1.5)"), d);
+
+  // An empty P or N is refused where its stage is kept, and N's only then.
+  auto no_states = [](const char* key) { return [=](lirf::CheckpointWriter& w) { w.put(key, Eigen::MatrixXd(2, 0)); }; };
+  const std::string p = load_with("P", no_states("P"));
+  CHECK_MESSAGE(contains(p, "entry 'P' holds no states, but its stage is done (got 0)"), p);
+  CHECK(contains(load_with("N", no_states("N")), "entry 'N' holds no states"));
+  CHECK(load_with("N", no_states("N"), lirf::Stage::vice).empty());
+  CHECK(load_with("task0/actor", [](lirf::CheckpointWriter& w) { w.put("task0/actor", lirf::Vector()); }, lirf::Stage::none)
+            .empty());
+
+  // A load that failed after it began to overwrite leaves a pipeline that refuses to go on.
+  World env;
+  TinyLirf torn(env, tiny_pipeline(5));
+  load_with("N", no_states("N"));
+  CHECK_THROWS_AS(torn.load(bad), lirf::Error);
+  CHECK(torn.stages_done() == lirf::Stage::none);
+  CHECK(contains(error_text([&] { torn.run(); }), "partly overwritten; build a new one"));
+  CHECK(contains(error_text([&] { torn.load(good); }), "partly overwritten"));
+  TinyLirf fresh(env, tiny_pipeline(5));
+  CHECK_NOTHROW(fresh.load(good));
 }
 
 // ---- any learner that meets the concepts ------------------------------------------------------

@@ -32,6 +32,7 @@
 #include "lirf/nn/adam.hpp"
 #include "lirf/nn/mlp.hpp"
 #include "support/allocation_peak.hpp"
+#include "support/checkpoint_edit.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {
@@ -229,31 +230,7 @@ Bytes mutate(const Bytes& seed, const std::vector<Field>& fields, SplitMix& rng)
 // is the input again, byte for byte.
 Bytes write_back(const lirf::CheckpointReader& r) {
   lirf::CheckpointWriter w;
-  for (const std::string& name : r.names()) {
-    bool done = false;
-    try {
-      r.shape(name);  // a matrix: float or double
-      try {
-        w.put(name, r.get<Eigen::MatrixXf>(name));
-      } catch (const lirf::Error&) {
-        w.put(name, r.get<Eigen::MatrixXd>(name));
-      }
-      done = true;
-    } catch (const lirf::Error&) {
-    }
-    if (done) continue;
-    try {
-      w.put_scalar(name, r.get_scalar(name));
-      continue;
-    } catch (const lirf::Error&) {
-    }
-    try {
-      w.put_int(name, r.get_int(name));
-      continue;
-    } catch (const lirf::Error&) {
-    }
-    w.put_string(name, r.get_string(name));
-  }
+  copy_checkpoint(r, w, [](const std::string&, lirf::CheckpointWriter&) { return false; });
   return w.bytes();
 }
 

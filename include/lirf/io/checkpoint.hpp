@@ -397,6 +397,9 @@ class CheckpointReader {
   }
 
   bool has(const std::string& name) const { return index_.count(name) != 0; }
+  // "checkpoint <path>": what this reader's errors begin with, for callers that check what
+  // they read (a non-finite parameter, an empty set) and report it the same way.
+  const std::string& where() const { return where_; }
   // Entry names in the order they were written.
   std::vector<std::string> names() const { return order_; }
   // Stored rows and cols of a matrix entry.

@@ -17,6 +17,7 @@
 #include "lirf/core/extension.hpp"
 #include "lirf/io/checkpoint.hpp"
 #include "lirf/nn/adam.hpp"
+#include "lirf/nn/network.hpp"
 #include "lirf/reward/classifier.hpp"
 
 namespace lirf {
@@ -68,10 +69,16 @@ inline void put_adam(CheckpointWriter& w, const std::string& prefix, const Adam&
   w.put(prefix + "/v", a.second_moment());
   w.put_int(prefix + "/t", a.steps());
 }
+// Adam::set_state refuses a state the next step could not take (an overflowing step count, a
+// NaN or negative moment); the error is told again here with the entry and the file it came from.
 inline void get_adam(const CheckpointReader& r, const std::string& prefix, Adam& a) {
   const auto m = r.get<Vector>(prefix + "/m");
   const auto v = r.get<Vector>(prefix + "/v");
-  a.set_state(m, v, r.get_int(prefix + "/t"));
+  try {
+    a.set_state(m, v, r.get_int(prefix + "/t"));
+  } catch (const Error& e) {
+    throw Error(r.where(), "entry '" + prefix + "': " + e.problem(), e.value());
+  }
 }
 
 // <prefix>/<name> for every parameter vector, <prefix>/opt/<name>/{m,v,t} for every optimiser.
@@ -81,10 +88,16 @@ void save_learner(CheckpointWriter& w, const std::string& prefix, L& learner) {
   learner.visit_optimisers([&](const char* name, Adam& a) { put_adam(w, prefix + "/opt/" + name, a); });
 }
 
-// Loads in place. Sizes must match the learner's (a network of another shape is an error).
+// Loads in place. Sizes must match the learner's (a network of another shape is an error), and
+// every number must be finite: a NaN loaded here would only surface as a failure much later,
+// in training or evaluation. On an error the learner may be left partly overwritten.
 template <Checkpointable L>
 void load_learner(const CheckpointReader& r, const std::string& prefix, L& learner) {
-  learner.visit_state([&](const char* name, ParamsRef p) { r.get_into(prefix + "/" + name, p); });
+  learner.visit_state([&](const char* name, ParamsRef p) {
+    const std::string key = prefix + "/" + name;
+    r.get_into(key, p);
+    require_finite(p, r.where(), "entry '" + key + "'");
+  });
   learner.visit_optimisers([&](const char* name, Adam& a) { get_adam(r, prefix + "/opt/" + name, a); });
 }
 

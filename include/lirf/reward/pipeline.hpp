@@ -191,6 +191,11 @@ struct probe_config { using type = NoConfig; };
 struct Optional {};
 inline constexpr Optional may_be_missing{};
 
+// The largest counter a checkpoint may hold: statistics() hands counters out as doubles, which
+// are exact up to 2^53, and no run counts that far (it would take a billion steps a second for
+// over a hundred days), so anything larger is damage, not a result.
+inline constexpr std::int64_t max_count = std::int64_t{1} << 53;
+
 struct Saver {
   static constexpr bool loads = false;
   CheckpointWriter& w;
@@ -199,21 +204,32 @@ struct Saver {
   template <class T> void count(const char* key, const T& v, Optional = {}) {
     w.put_int(key, static_cast<std::int64_t>(v));
   }
-  void real(const char* key, double v) { w.put_scalar(key, v); }
+  void probability(const char* key, double v) { w.put_scalar(key, v); }
   bool present(const char*, bool here) const { return here; }
 };
 
+// Loads what it visits and refuses what no run produces: a counter outside [0, max_count], a
+// probability outside [0, 1], an empty P or N (their stage draws at least one), a non-finite
+// network parameter or optimiser state (load_learner), so a damaged checkpoint fails here,
+// naming the entry, rather than a stage later.
 template <class State>
 struct Loader {
   static constexpr bool loads = true;
   const CheckpointReader& r;
   template <class L> void learner(const char* key, L& l) { load_learner(r, key, l); }
-  void states(const char* key, std::vector<State>& s) { s = get_states<State>(r, key); }
-  template <class T> void count(const char* key, T& v) { v = static_cast<T>(r.get_int(key)); }
-  template <class T> void count(const char* key, T& v, Optional) {
-    v = r.has(key) ? static_cast<T>(r.get_int(key)) : T(0);
+  void states(const char* key, std::vector<State>& s) {
+    s = get_states<State>(r, key);
+    if (s.empty()) throw Error(r.where(), std::string("entry '") + key + "' holds no states, but its stage is done", "0");
   }
-  void real(const char* key, double& v) { v = r.get_scalar(key); }
+  template <class T> void count(const char* key, T& v) { v = static_cast<T>(r.get_int(key, 0, max_count)); }
+  template <class T> void count(const char* key, T& v, Optional) {
+    v = r.has(key) ? static_cast<T>(r.get_int(key, 0, max_count)) : T(0);
+  }
+  void probability(const char* key, double& v) {
+    v = r.get_scalar(key);
+    if (!(v >= 0 && v <= 1))  // NaN fails too
+      throw Error(r.where(), std::string("entry '") + key + "' must be a probability in [0, 1]", to_text(v));
+  }
   bool present(const char* key, bool) const { return r.has(key); }
 };
 
@@ -225,7 +241,7 @@ struct Statistics {
     values.emplace_back(key, static_cast<double>(s.size()));
   }
   template <class T> void count(const char* key, const T& v, Optional = {}) { values.emplace_back(key, double(v)); }
-  void real(const char* key, double v) { values.emplace_back(key, v); }
+  void probability(const char* key, double v) { values.emplace_back(key, v); }
   bool present(const char*, bool here) const { return here; }
 };
 
@@ -369,7 +385,9 @@ class LirfPipeline {
   // Restores a pipeline saved by save(); the next run() continues after the last saved stage.
   // With `last`, restores no stage after it, so later stages run again (e.g. stage 4 with
   // another configuration on the same D, N and pi_R). Must be called on a pipeline that has
-  // not run yet (its networks are overwritten).
+  // not run yet (its networks are overwritten). What it loads is checked as it goes (the
+  // Loader above, and check_loaded), and a pipeline whose load failed once it had begun to
+  // overwrite its networks refuses to run or load again: it is neither fresh nor restored.
   void load(const std::filesystem::path& path, Stage last = Stage::lirf) {
     expect(Stage::none, "load");
     const int upto = static_cast<int>(last);
@@ -383,7 +401,13 @@ class LirfPipeline {
       throw Error("LirfPipeline::load(" + path.string() + ")", "stages_done out of range", to_text(k));
     const auto stage = static_cast<Stage>(std::min<std::int64_t>(k, upto));
     pipeline_detail::Loader<State> loader{r};
-    visit_results(*this, loader, stage);
+    try {
+      visit_results(*this, loader, stage);
+      check_loaded(r, stage);
+    } catch (...) {
+      partly_loaded_ = true;
+      throw;
+    }
     done_ = stage;
   }
 
@@ -425,6 +449,9 @@ class LirfPipeline {
 
  private:
   void expect(Stage before, const char* what) const {
+    if (partly_loaded_)
+      throw Error(std::string("LirfPipeline::") + what,
+                  "a load() that failed left this pipeline partly overwritten; build a new one", "");
     if (done_ != before)
       throw Error(std::string("LirfPipeline::") + what,
                   std::string("needs stage '") + stage_name(before) + "' done last", stage_name(done_));
@@ -452,8 +479,8 @@ class LirfPipeline {
     if (upto >= Stage::lirf) {
       v.learner("task", self.task_);
       v.count("lirf/episodes", self.task_reward_stats_.episodes);
-      v.real("lirf/mean_d_star", self.task_reward_stats_.mean_d_star);
-      v.real("lirf/last_d_star", self.task_reward_stats_.last_d_star);
+      v.probability("lirf/mean_d_star", self.task_reward_stats_.mean_d_star);
+      v.probability("lirf/last_d_star", self.task_reward_stats_.last_d_star);
       v.count("lirf/retried", self.task_reward_stats_.retried, pipeline_detail::may_be_missing);  // older files: none
       if constexpr (learned_probe) {
         // Present when stage 4 refreshed a copy of pi_R.
@@ -466,6 +493,19 @@ class LirfPipeline {
         }
       }
     }
+  }
+
+  // What the Loader cannot see entry by entry: counters that count a part of another.
+  void check_loaded(const CheckpointReader& r, Stage upto) const {
+    auto at_most = [&](const char* key, long v, const char* of, long total) {
+      if (v > total)
+        throw Error(r.where(), std::string("entry '") + key + "' must be at most '" + of + "' = " + to_text(total),
+                    to_text(v));
+    };
+    if (upto >= Stage::irf)
+      at_most("irf/positive_episodes", irf_report_.positive_episodes, "irf/episodes", irf_report_.episodes);
+    if (upto >= Stage::lirf)  // a re-perform follows a paid episode
+      at_most("lirf/retried", task_reward_stats_.retried, "lirf/episodes", task_reward_stats_.episodes);
   }
 
   void start_refreshed_probe() {
@@ -497,6 +537,7 @@ class LirfPipeline {
   std::optional<ProbeAgent> refreshed_;  // stage 4's learning copy of pi_R (irf_refresh only)
   IrfRefreshStats refresh_stats_;
   EpisodeCallback on_episode_;
+  bool partly_loaded_ = false;  // a load() failed after it began to overwrite (see load)
 };
 
 }  // namespace lirf
