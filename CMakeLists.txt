@@ -2,6 +2,14 @@ cmake_minimum_required(VERSION 3.20)
 project(lirf VERSION 0.1.0 LANGUAGES CXX
         DESCRIPTION "Header-only C++20 library for interactive reward learning (LIRF, CoRL 2022)")
 
+# Checkpoints record the version include/lirf/core/version.hpp states: it must be this one.
+file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/include/lirf/core/version.hpp" _lirf_version_line
+     REGEX "string_view version = ")
+string(REGEX MATCH "\"([^\"]*)\"" _lirf_version_match "${_lirf_version_line}")
+if(NOT CMAKE_MATCH_1 STREQUAL PROJECT_VERSION)
+  message(FATAL_ERROR "include/lirf/core/version.hpp says '${CMAKE_MATCH_1}', project(VERSION) ${PROJECT_VERSION}")
+endif()
+
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)  # before any target uses CMAKE_INSTALL_INCLUDEDIR
 

@@ -3,11 +3,13 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <thread>
 
 #include "lirf/core/action.hpp"
 #include "lirf/core/error.hpp"
+#include "lirf/core/fields.hpp"
 #include "lirf/core/lanes.hpp"
 #include "lirf/core/random.hpp"
 
@@ -94,4 +96,37 @@ TEST_CASE("clip_action clips out-of-range components and names a non-finite one"
       CHECK(e.value() == lirf::to_text(bad));
     }
   }
+}
+
+namespace {
+struct Two {
+  int a = 1;
+  double b = 2;
+  static constexpr int not_a_field = 3;
+  void validate() const {}
+};
+struct Nested {
+  Two two;
+  std::optional<Two> maybe;
+  bool flag = false;
+  enum class Kind { x, y } kind = Kind::x;
+};
+struct Derived : Two {
+  long extra = 0;
+};
+struct WithOneMore {  // Two as it would be after someone adds a field
+  int a = 1;
+  double b = 2;
+  float added = 0;
+};
+}  // namespace
+
+// The visit_fields static_asserts rest on field_count: a field added to a config changes its count.
+TEST_CASE("field_count counts an aggregate's fields whatever their types and its bases as one") {
+  static_assert(lirf::field_count<Two>() == 2);
+  static_assert(lirf::field_count<Nested>() == 4);  // a nested aggregate is one field, not its two
+  static_assert(lirf::field_count<Derived>() == 2);
+  static_assert(lirf::field_count<WithOneMore>() == 3);
+  static_assert(!lirf::VisitsFields<Two>);
+  CHECK(lirf::field_count<WithOneMore>() != lirf::field_count<Two>());
 }

@@ -9,6 +9,7 @@
 #include <atomic>
 #include <bit>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdint>
 #include <cstdlib>
@@ -16,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -25,6 +27,7 @@
 #include "lirf/core/error.hpp"
 #include "lirf/core/types.hpp"
 #include "lirf/io/checkpoint.hpp"
+#include "lirf/io/config_record.hpp"
 #include "lirf/io/csv.hpp"
 #include "lirf/io/parse.hpp"
 #include "lirf/io/progress.hpp"
@@ -643,6 +646,102 @@ TEST_CASE("require_finite and ranged integers name the entry and the value") {
 }
 
 // ---- CSV ----------------------------------------------------------------------------------------
+
+namespace {
+enum class Colour { red, green };
+inline const char* enum_name(Colour c) { return c == Colour::red ? "red" : "green"; }
+enum class Plain { a, b };
+struct Inner {
+  float threshold = 0.5f;
+  Colour colour = Colour::green;
+  template <class V>
+  void visit_fields(V&& v) const {
+    v("threshold", threshold);
+    v("colour", colour);
+  }
+};
+struct Outer {
+  double lr = 3e-4;
+  long steps = 100'000;
+  bool on = true;
+  double missing = std::numeric_limits<double>::quiet_NaN();
+  double zero = -0.0;
+  std::int64_t low = std::numeric_limits<std::int64_t>::min();
+  Plain plain = Plain::b;
+  Inner inner;
+  std::optional<Inner> maybe;
+  int threads = 2;
+  template <class V>
+  void visit_fields(V&& v) const {
+    v("lr", lr);
+    v("steps", steps);
+    v("on", on);
+    v("missing", missing);
+    v("zero", zero);
+    v("low", low);
+    v("plain", plain);
+    v("inner", inner);
+    v("maybe", maybe);
+    v("threads", threads, lirf::same_results);
+  }
+};
+}  // namespace
+
+TEST_CASE("ConfigRecord writes one readable key=value line per field and reads it back") {
+  lirf::ConfigRecord r;
+  r.add("version", "0.1.0");
+  Outer o;
+  r.add_value("", o);
+  const std::string expected =
+      "version=0.1.0\nlr=3e-04\nsteps=100000\non=true\nmissing=nan\nzero=-0\nlow=-9223372036854775808\nplain=1\n"
+      "inner.threshold=0.5\ninner.colour=green\nmaybe=none\n";
+  CHECK(r.text() == expected);
+  o.maybe = Inner{0.25f, Colour::red};
+  lirf::ConfigRecord nested;
+  nested.add_value("cfg", o);
+  CHECK(contains(nested.text(), "cfg.lr=3e-04\n"));
+  CHECK(contains(nested.text(), "cfg.maybe.threshold=0.25\ncfg.maybe.colour=red\n"));
+  CHECK(!contains(nested.text(), "threads"));  // same_results: not recorded
+  const lirf::ConfigRecord back = lirf::ConfigRecord::parse(r.text(), "here");
+  CHECK(back.lines() == r.lines());
+  CHECK(back.text() == expected);
+  CHECK(!lirf::ConfigRecord::first_difference(r, back));
+  // Values that read back to other bits are other text.
+  lirf::ConfigRecord a, b;
+  a.add_value("x", 0.1);
+  b.add_value("x", std::nextafter(0.1, 1.0));
+  CHECK(a.text() != b.text());
+}
+
+TEST_CASE("ConfigRecord names the first differing key with both values and refuses malformed text") {
+  const auto rec = [](const std::string& text) { return lirf::ConfigRecord::parse(text, "ckpt x"); };
+  const lirf::ConfigRecord here = rec("seed=2\nsteps=10\nlr=0.1\n");
+  auto d = lirf::ConfigRecord::first_difference(here, rec("seed=1\nsteps=20\nlr=0.1\n"));
+  REQUIRE(d);
+  CHECK(d->key == "seed");
+  CHECK(d->here == "2");
+  CHECK(d->there == "1");
+  d = lirf::ConfigRecord::first_difference(here, rec("steps=10\nseed=2\n"));  // order does not matter, a key does
+  REQUIRE(d);
+  CHECK((d->key == "lr" && d->here == "0.1" && d->there == "absent"));
+  d = lirf::ConfigRecord::first_difference(here, rec("lr=0.1\nseed=2\nsteps=10\nold=3\n"));
+  REQUIRE(d);
+  CHECK((d->key == "old" && d->here == "absent" && d->there == "3"));
+  CHECK(!lirf::ConfigRecord::first_difference(here, rec("lr=0.1\nsteps=10\nseed=2\n")));
+  CHECK(!lirf::ConfigRecord::first_difference(rec(""), rec("")));
+
+  CHECK(contains(error_text([&] { rec("seed=1\nsteps"); }), "ckpt x: configuration record: line 2 is not ended by a line break"));
+  CHECK(contains(error_text([&] { rec("seed=1\nsteps\n"); }), "line 2 is not key=value (got steps)"));
+  CHECK(contains(error_text([&] { rec("=1\n"); }), "line 1 is not key=value"));
+  CHECK(contains(error_text([&] { rec("a=1\na=2\n"); }), "line 2: duplicate key (got a)"));
+  lirf::ConfigRecord r;
+  CHECK(contains(error_text([&] { r.add("a=b", "1"); }), "no '=' or line break (got a=b)"));
+  CHECK(contains(error_text([&] { r.add("a", "1\n2"); }), "the value of 'a' holds a line break"));
+  CHECK(r.lines().empty());
+  r.add("a", "x=y");  // '=' in a value reads back: the key ends at the first one
+  CHECK(rec(r.text()).find("a") != nullptr);
+  CHECK(*rec(r.text()).find("a") == "x=y");
+}
 
 TEST_CASE("CSV writer writes the header and round trip numbers and flushes every row") {
   TempDir dir("io_csv");

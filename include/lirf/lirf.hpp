@@ -6,6 +6,7 @@
 #include "lirf/experiment/program.hpp"
 #include "lirf/io/checkpoint.hpp"
 #include "lirf/io/cli.hpp"
+#include "lirf/io/config_record.hpp"
 #include "lirf/io/csv.hpp"
 #include "lirf/io/parse.hpp"
 #include "lirf/io/progress.hpp"
