@@ -355,6 +355,12 @@ struct LinearConfig {
     lirf::require(step_size > 0 && std::isfinite(step_size), "LinearConfig", "step_size must be positive", step_size);
     lirf::require(noise >= 0 && std::isfinite(noise), "LinearConfig", "noise must be >= 0", noise);
   }
+  template <class V>
+  void visit_fields(V&& v) const {
+    static_assert(lirf::field_count<LinearConfig>() == 2);
+    v("step_size", step_size);
+    v("noise", noise);
+  }
 };
 
 template <int O, int A>

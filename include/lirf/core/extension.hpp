@@ -10,6 +10,7 @@
 #include <type_traits>
 
 #include "lirf/core/concepts.hpp"
+#include "lirf/core/fields.hpp"
 #include "lirf/core/random.hpp"
 #include "lirf/core/types.hpp"
 
@@ -46,9 +47,11 @@ concept Agent = PolicyFor<A, E> &&
     };
 
 // The configuration an agent is built from: a copyable value whose validate() throws lirf::Error
-// (naming the field and the value) when a setting is out of range.
+// (naming the field and the value) when a setting is out of range, and whose visit_fields(v)
+// lists every field (core/fields.hpp), so that a checkpoint records the configuration that
+// produced it and a resumed run is checked against it.
 template <class C>
-concept AgentConfig = std::copyable<C> && requires(const C& c) { c.validate(); };
+concept AgentConfig = std::copyable<C> && VisitsFields<C> && requires(const C& c) { c.validate(); };
 
 // An agent the pipeline can build for itself: it names its configuration type A::Config and is
 // constructed as A(config, rng), drawing its initial parameters from rng and from nothing else,

@@ -13,6 +13,7 @@
 
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
+#include "lirf/core/fields.hpp"
 #include "lirf/core/memory.hpp"
 #include "lirf/nn/adam.hpp"
 #include "lirf/nn/mlp.hpp"
@@ -93,6 +94,19 @@ struct ClassifierConfig {
     require_fits_in_memory(neg, frame, w, "negative_capacity", bytes_of(pos, frame));
   }
   static constexpr int max_batch_size = 1 << 20;
+
+  // Every field, for the record a checkpoint keeps of the configuration (lirf/core/fields.hpp).
+  template <class V>
+  void visit_fields(V&& v) const {
+    static_assert(field_count<ClassifierConfig>() == 7, "ClassifierConfig has another field: add it to visit_fields");
+    v("lr", lr);
+    v("batch_size", batch_size);
+    v("weight_decay", weight_decay);
+    v("mixup", mixup);
+    v("mixup_alpha", mixup_alpha);
+    v("positive_capacity", positive_capacity);
+    v("negative_capacity", negative_capacity);
+  }
 };
 
 struct ClassifierStats {

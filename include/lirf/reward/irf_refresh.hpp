@@ -23,6 +23,7 @@
 
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
+#include "lirf/core/fields.hpp"
 #include "lirf/reward/irf.hpp"
 #include "lirf/reward/task_reward.hpp"
 #include "lirf/rl/loop.hpp"
@@ -46,6 +47,16 @@ struct IrfRefreshConfig {
     require(every >= 0, "IrfRefreshConfig", "every must be >= 0", every);
     require(steps > 0, "IrfRefreshConfig", "steps must be positive", steps);
     require(recent > 0, "IrfRefreshConfig", "recent must be positive", recent);
+  }
+
+  // Every field, for the record a checkpoint keeps of the configuration (lirf/core/fields.hpp).
+  template <class V>
+  void visit_fields(V&& v) const {
+    static_assert(field_count<IrfRefreshConfig>() == 4, "IrfRefreshConfig has another field: add it to visit_fields");
+    v("every", every);
+    v("steps", steps);
+    v("recent", recent);
+    v("warm_up", warm_up);
   }
 };
 

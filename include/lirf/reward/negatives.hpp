@@ -29,6 +29,15 @@ typename Env::State rollout_final_state(Env& env, P& policy, Rng& rng, bool dete
 
 enum class NegativeRollouts { sampled, mode, mixed };
 
+inline const char* enum_name(NegativeRollouts how) {
+  switch (how) {
+    case NegativeRollouts::sampled: return "sampled";
+    case NegativeRollouts::mode: return "mode";
+    case NegativeRollouts::mixed: return "mixed";
+  }
+  return "?";
+}
+
 template <ActionableEnvironment Env, class P>
   requires PolicyFor<P, Env>
 std::vector<typename Env::State> collect_negatives(Env& env, P& policy, int n, Rng& rng,

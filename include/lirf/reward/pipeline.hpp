@@ -43,6 +43,7 @@
 
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
+#include "lirf/core/fields.hpp"
 #include "lirf/reward/checkpointing.hpp"
 #include "lirf/reward/irf.hpp"
 #include "lirf/reward/irf_refresh.hpp"
@@ -58,6 +59,14 @@ namespace lirf {
 enum class LirfStart { fine_tune, from_scratch };
 enum class Stage : int { none = 0, vice = 1, negatives = 2, irf = 3, lirf = 4 };
 
+inline const char* enum_name(LirfStart s) {
+  switch (s) {
+    case LirfStart::fine_tune: return "fine_tune";
+    case LirfStart::from_scratch: return "from_scratch";
+  }
+  return "?";
+}
+
 inline const char* stage_name(Stage s) {
   switch (s) {
     case Stage::none: return "none";
@@ -72,6 +81,8 @@ inline const char* stage_name(Stage s) {
 // The probe's configuration when the probe is a fixed policy: nothing to configure.
 struct NoConfig {
   void validate() const {}
+  template <class V>
+  void visit_fields(V&&) const {}
 };
 
 // The stages' settings, whatever the agents.
@@ -105,6 +116,27 @@ struct LirfStageConfig {
     task_reward.validate();
     irf_refresh.validate();
   }
+
+  // Every field with the stage whose result it shapes, for the record a checkpoint keeps of
+  // each stage's configuration (lirf/core/fields.hpp, LirfPipeline::save). A stage's result
+  // depends on its own settings and, through its inputs, on every earlier stage's, which are
+  // recorded there: so seed, which every stage's random streams derive from, is stage 1's.
+  template <class V>
+  void visit_fields(V&& v) const {
+    static_assert(field_count<LirfStageConfig>() == 12, "LirfStageConfig has another field: add it to visit_fields");
+    v("positives", positives, Stage::vice);
+    v("vice_steps", vice_steps, Stage::vice);
+    v("vice", vice, Stage::vice);
+    v("negatives", negatives, Stage::negatives);
+    v("negative_rollouts", negative_rollouts, Stage::negatives);
+    v("irf_steps", irf_steps, Stage::irf);
+    v("replace_destroyed_positives", replace_destroyed_positives, Stage::irf);
+    v("lirf_steps", lirf_steps, Stage::lirf);
+    v("task_reward", task_reward, Stage::lirf);
+    v("irf_refresh", irf_refresh, Stage::lirf);
+    v("start", start, Stage::lirf);
+    v("seed", seed, Stage::vice);
+  }
 };
 
 // The stages' settings and the agents' own configurations: TaskConfig for pi_T^0 and pi_T,
@@ -133,6 +165,19 @@ struct BasicLirfPipelineConfig : LirfStageConfig {
     task.validate();
     if (lirf_task) lirf_task->validate();
     probe.validate();
+  }
+
+  // As LirfStageConfig's, and the agents' configurations: pi_T^0's in stage 1, pi_R's in
+  // stage 3, and as lirf_task the one stage 4's pi_T is built from, whether lirf_task is set or
+  // falls back to task (the same agent either way).
+  template <class V>
+  void visit_fields(V&& v) const {
+    static_assert(field_count<BasicLirfPipelineConfig>() == 4,
+                  "BasicLirfPipelineConfig has another field: add it to visit_fields");
+    LirfStageConfig::visit_fields(v);
+    v("task", task, Stage::vice);
+    v("lirf_task", stage4_task(), Stage::lirf);
+    v("probe", probe, Stage::irf);
   }
 };
 

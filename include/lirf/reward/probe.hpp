@@ -14,6 +14,7 @@
 
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
+#include "lirf/core/fields.hpp"
 #include "lirf/rl/rollout.hpp"
 
 namespace lirf {
@@ -44,6 +45,14 @@ FrameOf<World> run_probe(World& world, ProbePolicy& pi_r, Rng& rng, bool determi
 //                again before its horizon ran out, which an imperfect pi_R does.
 enum class IrfVerdict { final_frame, least };
 
+inline const char* enum_name(IrfVerdict v) {
+  switch (v) {
+    case IrfVerdict::final_frame: return "final_frame";
+    case IrfVerdict::least: return "least";
+  }
+  return "?";
+}
+
 // How a probe run is judged, wherever it is judged. The defaults are the paper's: D(o*) with
 // pi_R acting by its mode, success claimed when D* > 0.5 (Alg. 2, Table 2). A D that is not
 // calibrated on the frames a probe leaves behind calls for another threshold (threshold.hpp).
@@ -60,6 +69,15 @@ struct Judge {
     require(k == 0 || k == 1, where, "verdict must be IrfVerdict::final_frame or IrfVerdict::least", k);
     require(std::isfinite(threshold) && threshold >= 0 && threshold < 1, where, "threshold must be in [0, 1)",
             threshold);
+  }
+
+  // Every field, for the record a checkpoint keeps of the configuration (lirf/core/fields.hpp).
+  template <class V>
+  void visit_fields(V&& v) const {
+    static_assert(field_count<Judge>() == 3, "Judge has another field: add it to visit_fields");
+    v("verdict", verdict);
+    v("threshold", threshold);
+    v("deterministic", deterministic);
   }
 };
 

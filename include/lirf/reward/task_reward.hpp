@@ -32,6 +32,7 @@
 
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
+#include "lirf/core/fields.hpp"
 #include "lirf/reward/probe.hpp"
 #include "lirf/rl/loop.hpp"
 
@@ -48,6 +49,15 @@ struct TaskRewardConfig {
     require(std::isfinite(lambda) && lambda >= 0, "TaskRewardConfig", "lambda must be finite and >= 0", lambda);
     judge.validate("TaskRewardConfig");
     require(retries >= 0, "TaskRewardConfig", "retries must be >= 0", retries);
+  }
+
+  // Every field, for the record a checkpoint keeps of the configuration (lirf/core/fields.hpp).
+  template <class V>
+  void visit_fields(V&& v) const {
+    static_assert(field_count<TaskRewardConfig>() == 3, "TaskRewardConfig has another field: add it to visit_fields");
+    v("lambda", lambda);
+    v("judge", judge);
+    v("retries", retries);
   }
 };
 

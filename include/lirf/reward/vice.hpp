@@ -15,6 +15,7 @@
 
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
+#include "lirf/core/fields.hpp"
 #include "lirf/reward/classifier.hpp"
 #include "lirf/rl/loop.hpp"
 
@@ -26,6 +27,15 @@ enum class ViceRewardKind {
   log_probability,  // log D(o)
   probability,      // D(o), bounded in (0, 1)
 };
+
+inline const char* enum_name(ViceRewardKind k) {
+  switch (k) {
+    case ViceRewardKind::logit: return "logit";
+    case ViceRewardKind::log_probability: return "log_probability";
+    case ViceRewardKind::probability: return "probability";
+  }
+  return "?";
+}
 
 struct ViceConfig {
   ClassifierConfig classifier;
@@ -39,6 +49,16 @@ struct ViceConfig {
     require(train_steps >= 0, "ViceConfig", "train_steps must be >= 0", train_steps);
     const int k = static_cast<int>(reward);
     require(k >= 0 && k <= 2, "ViceConfig", "reward must be a ViceRewardKind", k);
+  }
+
+  // Every field, for the record a checkpoint keeps of the configuration (lirf/core/fields.hpp).
+  template <class V>
+  void visit_fields(V&& v) const {
+    static_assert(field_count<ViceConfig>() == 4, "ViceConfig has another field: add it to visit_fields");
+    v("classifier", classifier);
+    v("reward", reward);
+    v("train_every", train_every);
+    v("train_steps", train_steps);
   }
 };
 

@@ -17,6 +17,7 @@
 
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
+#include "lirf/core/fields.hpp"
 #include "lirf/core/lanes.hpp"
 #include "lirf/core/memory.hpp"
 #include "lirf/nn/adam.hpp"
@@ -105,6 +106,30 @@ struct SacConfig {
   }
   static constexpr int max_exploration_octaves = 16;
   static constexpr int max_batch_size = 1 << 20;
+
+  // Every field, for the record a checkpoint keeps of the configuration (lirf/core/fields.hpp).
+  template <class V>
+  void visit_fields(V&& v) const {
+    static_assert(field_count<SacConfig>() == 18, "SacConfig has another field: add it to visit_fields");
+    v("actor_lr", actor_lr);
+    v("critic_lr", critic_lr);
+    v("alpha_lr", alpha_lr);
+    v("batch_size", batch_size);
+    v("gamma", gamma);
+    v("tau", tau);
+    v("buffer_size", buffer_size);
+    v("learning_starts", learning_starts);
+    v("train_freq", train_freq);
+    v("gradient_steps", gradient_steps);
+    v("init_alpha", init_alpha);
+    v("auto_alpha", auto_alpha);
+    v("target_entropy", target_entropy);
+    v("log_std_min", log_std_min);
+    v("log_std_max", log_std_max);
+    v("exploration_correlation", exploration_correlation);
+    v("exploration_octaves", exploration_octaves);
+    v("threads", threads, same_results);
+  }
 };
 
 struct SacStats {
