@@ -341,6 +341,179 @@ TEST_CASE("pipeline load refuses what no run produces naming the entry and the v
   CHECK_NOTHROW(fresh.load(good));
 }
 
+// ---- resume checks what it resumes ------------------------------------------------------------
+
+// door_locking --seed 2 resumed seed 1's checkpoint and reported its networks as seed 2's: the
+// seed was written but never compared, and no other setting was written at all.
+
+namespace {
+// The stage records of the checkpoint at `path`, by stage name.
+std::string stage_record_text(const fs::path& path, const char* stage) {
+  return lirf::CheckpointReader(path).get_string(std::string("lirf/config/") + stage);
+}
+}  // namespace
+
+TEST_CASE("a pipeline checkpoint records each stage's configuration as readable key=value lines") {
+  TempDir dir("reward_record");
+  const auto path = dir.path / "run.ckpt";
+  World env;
+  auto cfg = tiny_pipeline(5);
+  cfg.task.threads = 2;
+  TinyLirf lirf(env, cfg);
+  lirf.run(path);
+  const std::string vice = stage_record_text(path, "vice");
+  CHECK_MESSAGE(vice.rfind("lirf_version=" + std::string(lirf::version) + "\n", 0) == 0, vice);
+  for (const char* line : {"\nseed=5\n", "\npositives=12\n", "\nvice_steps=240\n", "\nvice.reward=logit\n",
+                           "\nvice.classifier.batch_size=32\n", "\nvice.train_every=4\n", "\ntask.actor_lr=0.001\n",
+                           "\ntask.buffer_size=4000\n", "\ntask.target_entropy=nan\n", "\ntask.auto_alpha=true\n"})
+    CHECK_MESSAGE(contains(vice, line), line);
+  CHECK(!contains(vice, "threads"));  // bit-identical results either way: not part of the record
+  CHECK(!contains(vice, "lirf_steps"));
+  CHECK(!contains(vice, "probe."));
+  const std::string negatives = stage_record_text(path, "negatives");
+  CHECK(contains(negatives, "\nnegatives=6\nnegative_rollouts=sampled\n"));
+  const std::string irf = stage_record_text(path, "irf");
+  CHECK(contains(irf, "\nirf_steps=120\nreplace_destroyed_positives=false\n"));
+  CHECK(contains(irf, "\nprobe.batch_size=32\n"));
+  const std::string stage4 = stage_record_text(path, "lirf");
+  for (const char* line : {"\nlirf_steps=240\n", "\ntask_reward.lambda=1000\n", "\ntask_reward.judge.verdict=final_frame\n",
+                           "\ntask_reward.judge.threshold=0.5\n", "\nirf_refresh.every=0\n", "\nstart=fine_tune\n",
+                           "\nlirf_task.batch_size=32\n"})
+    CHECK_MESSAGE(contains(stage4, line), line);
+  CHECK(!contains(stage4, "seed"));
+  // Each record is what stage_record() says, and each line a key=value pair.
+  CHECK(stage4 == lirf.stage_record(lirf::Stage::lirf).text());
+  CHECK(lirf::ConfigRecord::parse(vice, "vice").lines().size() > 30);
+}
+
+TEST_CASE("resuming under another configuration is an error naming the first differing field") {
+  TempDir dir("reward_mismatch");
+  const auto path = dir.path / "run.ckpt";
+  {
+    World env;
+    TinyLirf lirf(env, tiny_pipeline(1));
+    lirf.run(path);
+  }
+  // load(path, last) on a fresh pipeline of `cfg`: "" or the error's text.
+  auto resume = [&](const lirf::LirfPipelineConfig& cfg, lirf::Stage last = lirf::Stage::lirf) {
+    World env;
+    TinyLirf lirf(env, cfg);
+    std::string text = error_text([&] { lirf.load(path, last); });
+    if (text == "<no lirf::Error>") return std::string();
+    // Refused before anything was overwritten: the pipeline can still run.
+    CHECK(lirf.stages_done() == lirf::Stage::none);
+    CHECK_NOTHROW(lirf.run_vice());
+    return text;
+  };
+  CHECK(resume(tiny_pipeline(1)).empty());
+  const std::string seed = resume(tiny_pipeline(2));
+  CHECK_MESSAGE(contains(seed, "LirfPipeline::load(" + path.string() + "): stage 'vice' was produced under another "
+                               "configuration, seed=1 in the checkpoint (got seed=2)"),
+                seed);
+  CHECK(contains(resume(tiny_pipeline(2), lirf::Stage::irf), "seed=1 in the checkpoint"));
+  CHECK(resume(tiny_pipeline(2), lirf::Stage::none).empty());  // nothing kept, nothing to check
+
+  auto changed = [](auto edit) {
+    auto c = tiny_pipeline(1);
+    edit(c);
+    return c;
+  };
+  // Stage 4's own settings belong to stage 4: a redo of it takes new ones, a resume does not.
+  const auto longer = changed([](auto& c) { c.lirf_steps = 480; });
+  const std::string steps = resume(longer);
+  CHECK_MESSAGE(contains(steps, "stage 'lirf' was produced under another configuration, lirf_steps=240 in the "
+                                "checkpoint (got lirf_steps=480)"),
+                steps);
+  CHECK(resume(longer, lirf::Stage::irf).empty());
+  for (auto edit : {+[](lirf::LirfPipelineConfig& c) { c.start = lirf::LirfStart::from_scratch; },
+                    +[](lirf::LirfPipelineConfig& c) { c.task_reward.judge.threshold = 0.75f; },
+                    +[](lirf::LirfPipelineConfig& c) { c.irf_refresh.every = 3; },
+                    +[](lirf::LirfPipelineConfig& c) {
+                      c.lirf_task = c.task;
+                      c.lirf_task->actor_lr = 5e-4;
+                    }}) {
+    const auto c = changed(edit);
+    CHECK(contains(resume(c), "stage 'lirf' was produced under another configuration"));
+    CHECK(resume(c, lirf::Stage::irf).empty());
+  }
+  CHECK(contains(resume(changed([](auto& c) { c.lirf_task = c.task; c.lirf_task->actor_lr = 5e-4; })),
+                 "lirf_task.actor_lr=0.001 in the checkpoint (got lirf_task.actor_lr=5e-04)"));
+  // lirf_task set to task builds the same pi_T as lirf_task unset.
+  CHECK(resume(changed([](auto& c) { c.lirf_task = c.task; })).empty());
+  // An earlier stage's setting: refused wherever that stage is kept.
+  const auto vice_steps = changed([](auto& c) { c.vice_steps = 300; });
+  const std::string vice = resume(vice_steps, lirf::Stage::irf);
+  CHECK_MESSAGE(contains(vice, "stage 'vice' was produced under another configuration, vice_steps=240 in the "
+                               "checkpoint (got vice_steps=300)"),
+                vice);
+  CHECK(resume(vice_steps, lirf::Stage::none).empty());
+  CHECK(contains(resume(changed([](auto& c) { c.task.batch_size = 64; })), "task.batch_size=32 in the checkpoint (got task.batch_size=64)"));
+  CHECK(contains(resume(changed([](auto& c) { c.vice.classifier.mixup = false; })), "vice.classifier.mixup=true"));
+  CHECK(contains(resume(changed([](auto& c) { c.negatives = 7; })), "stage 'negatives'"));
+  CHECK(resume(changed([](auto& c) { c.negatives = 7; }), lirf::Stage::vice).empty());
+  const auto probe = changed([](auto& c) { c.probe.critic_lr = 2e-3; });
+  CHECK(contains(resume(probe), "stage 'irf' was produced under another configuration, probe.critic_lr=0.001"));
+  CHECK(resume(probe, lirf::Stage::negatives).empty());
+  // A setting that gives bit-identical results is not compared.
+  CHECK(resume(changed([](auto& c) { c.task.threads = c.probe.threads = 2; })).empty());
+
+  // Another library version is another configuration; a record that is not key=value lines is refused.
+  auto with_record = [&](const std::string& text) {
+    edit_checkpoint(path, [&](const std::string& name, lirf::CheckpointWriter& w) {
+      if (name != "lirf/config/vice") return false;
+      w.put_string(name, text);
+      return true;
+    });
+  };
+  const std::string original = stage_record_text(path, "vice");
+  std::string older = original;
+  older.replace(0, older.find('\n'), "lirf_version=0.0.9");
+  with_record(older);
+  CHECK(contains(resume(tiny_pipeline(1)), "lirf_version=0.0.9 in the checkpoint (got lirf_version=" +
+                                               std::string(lirf::version) + ")"));
+  with_record("lirf_version\n");
+  CHECK(contains(resume(tiny_pipeline(1)), "entry 'lirf/config/vice': configuration record: line 1 is not key=value"));
+  with_record(original);
+  CHECK(resume(tiny_pipeline(1)).empty());
+}
+
+TEST_CASE("a checkpoint without configuration records loads unchecked but for its seed") {
+  TempDir dir("reward_unrecorded");
+  const auto path = dir.path / "old.ckpt";
+  World env;
+  TinyLirf full(env, tiny_pipeline(5));
+  full.run(path);
+  // As today's main wrote it: no lirf/config/ entries.
+  edit_checkpoint(path, [](const std::string& name, lirf::CheckpointWriter&) { return name.rfind("lirf/config/", 0) == 0; });
+  REQUIRE(!lirf::CheckpointReader(path).has("lirf/config/vice"));
+  World env2;
+  TinyLirf old(env2, tiny_pipeline(5));
+  old.load(path);
+  CHECK(old.stages_done() == lirf::Stage::lirf);
+  CHECK(learned_numbers(old.task_policy()) == learned_numbers(full.task_policy()));
+  // What produced it is unknown: another setting is accepted...
+  auto cfg = tiny_pipeline(5);
+  cfg.vice_steps = 300;
+  World env3;
+  TinyLirf other(env3, cfg);
+  CHECK_NOTHROW(other.load(path));
+  // ...but its seed it does hold.
+  World env4;
+  TinyLirf seeded(env4, tiny_pipeline(6));
+  CHECK(contains(error_text([&] { seeded.load(path); }), "stage 'vice' was produced under another configuration, "
+                                                            "seed=5 in the checkpoint (got seed=6)"));
+  // Saved again, the stages it loaded stay unrecorded; a stage run here is recorded.
+  World env5;
+  TinyLirf redo(env5, tiny_pipeline(5));
+  redo.load(path, lirf::Stage::irf);
+  redo.run(dir.path / "redone.ckpt");
+  const lirf::CheckpointReader r(dir.path / "redone.ckpt");
+  CHECK(!r.has("lirf/config/vice"));
+  CHECK(!r.has("lirf/config/irf"));
+  CHECK(r.get_string("lirf/config/lirf") == redo.stage_record(lirf::Stage::lirf).text());
+  CHECK(learned_numbers(redo.task_policy()) == learned_numbers(full.task_policy()));
+}
+
 // ---- any learner that meets the concepts ------------------------------------------------------
 
 namespace {

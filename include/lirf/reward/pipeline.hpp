@@ -23,7 +23,8 @@
 // from cfg.seed, and nothing a stage needs lives outside what save() writes; so loading a
 // checkpoint after stage k and running the rest gives bit-identical results to an
 // uninterrupted run. (Mid-stage resumption would also need the SAC replay buffer and step count,
-// which Sac does not expose for restoring.)
+// which Sac does not expose for restoring.) That holds only under the configuration that
+// produced the checkpoint, so each stage's is recorded with it and load() compares (see load).
 //
 // pi_T for stage 4 is a separate agent: with LirfStart::fine_tune it starts from pi_T^0's
 // networks, optimiser moments and temperature (not its replay buffer: its stored rewards are
@@ -33,6 +34,7 @@
 // against N and pi_T's latest outcomes (irf_refresh.hpp); load(path, Stage::irf) re-runs stage 4
 // of a finished checkpoint, e.g. with or without it.
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -44,6 +46,8 @@
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
 #include "lirf/core/fields.hpp"
+#include "lirf/core/version.hpp"
+#include "lirf/io/config_record.hpp"
 #include "lirf/reward/checkpointing.hpp"
 #include "lirf/reward/irf.hpp"
 #include "lirf/reward/irf_refresh.hpp"
@@ -292,6 +296,19 @@ struct Statistics {
 
 template <Configurable P>
 struct probe_config<P> { using type = typename P::Config; };
+
+// Records the fields of a pipeline configuration that visit_fields assigns to `stage`.
+struct StageRecorder {
+  ConfigRecord& record;
+  Stage stage;
+  template <class T>
+  void operator()(const char* name, const T& value, Stage of) const {
+    if (of == stage) record.add_value(name, value);
+  }
+};
+
+// The checkpoint entry that holds stage s's record.
+inline std::string record_key(Stage s) { return std::string("lirf/config/") + stage_name(s); }
 }  // namespace pipeline_detail
 
 template <InteractiveEnvironment Env, class TaskAgent = DefaultTaskSac<Env>, class ViceT = DefaultVice<Env>,
@@ -416,12 +433,18 @@ class LirfPipeline {
     }
   }
 
-  // Everything the finished stages produced: networks, optimisers, P, N, counters.
+  // Everything the finished stages produced: networks, optimisers, P, N, counters; and for each
+  // finished stage, as lirf/config/<stage>, the record of the configuration that produced it
+  // (stage_record), except for a stage loaded from a checkpoint that had none: what produced
+  // that one is unknown, and stays so.
   void save(const std::filesystem::path& path) {
     CheckpointWriter w;
     w.put_string("lirf/kind", "lirf-pipeline-1");
     w.put_int("lirf/stages_done", static_cast<int>(done_));
     w.put_int("lirf/seed", static_cast<std::int64_t>(cfg_.seed));
+    for (int s = 1; s <= static_cast<int>(done_); ++s)
+      if (!unrecorded_[static_cast<std::size_t>(s)])
+        w.put_string(pipeline_detail::record_key(Stage(s)), stage_record(Stage(s)).text());
     pipeline_detail::Saver saver{w};
     visit_results(*this, saver, done_);
     w.write(path);
@@ -430,9 +453,18 @@ class LirfPipeline {
   // Restores a pipeline saved by save(); the next run() continues after the last saved stage.
   // With `last`, restores no stage after it, so later stages run again (e.g. stage 4 with
   // another configuration on the same D, N and pi_R). Must be called on a pipeline that has
-  // not run yet (its networks are overwritten). What it loads is checked as it goes (the
-  // Loader above, and check_loaded), and a pipeline whose load failed once it had begun to
-  // overwrite its networks refuses to run or load again: it is neither fresh nor restored.
+  // not run yet (its networks are overwritten).
+  //
+  // Resuming continues the run that wrote the checkpoint, so every stage it restores must have
+  // been produced by this pipeline's configuration: its record (see save) must equal
+  // stage_record() here, else lirf::Error names the first differing field with both values,
+  // before anything is overwritten. Only the stages restored are compared, so load(path,
+  // Stage::irf) takes another stage-4 setting. A checkpoint written before records existed is
+  // accepted without them (what produced it is unknown), but for the seed, which it holds.
+  //
+  // What it loads is checked as it goes (the Loader above, and check_loaded), and a pipeline
+  // whose load failed once it had begun to overwrite its networks refuses to run or load
+  // again: it is neither fresh nor restored.
   void load(const std::filesystem::path& path, Stage last = Stage::lirf) {
     expect(Stage::none, "load");
     const int upto = static_cast<int>(last);
@@ -445,6 +477,7 @@ class LirfPipeline {
     if (k < 0 || k > 4)
       throw Error("LirfPipeline::load(" + path.string() + ")", "stages_done out of range", to_text(k));
     const auto stage = static_cast<Stage>(std::min<std::int64_t>(k, upto));
+    check_configuration(r, stage, "LirfPipeline::load(" + path.string() + ")");
     pipeline_detail::Loader<State> loader{r};
     try {
       visit_results(*this, loader, stage);
@@ -453,7 +486,19 @@ class LirfPipeline {
       partly_loaded_ = true;
       throw;
     }
+    for (int s = 1; s <= static_cast<int>(stage); ++s)
+      unrecorded_[static_cast<std::size_t>(s)] = !r.has(pipeline_detail::record_key(Stage(s)));
     done_ = stage;
+  }
+
+  // The configuration that produces stage s, as save() records it: lirf_version, then every
+  // setting visit_fields assigns to s (with the agents' configurations as task, lirf_task and
+  // probe), in that order, as key=value lines (io/config_record.hpp).
+  ConfigRecord stage_record(Stage s) const {
+    ConfigRecord r;
+    r.add("lirf_version", std::string(version));
+    cfg_.visit_fields(pipeline_detail::StageRecorder{r, s});
+    return r;
   }
 
   // The finished stages' counters by their checkpoint keys, and |P| and |N| (for logs).
@@ -540,6 +585,27 @@ class LirfPipeline {
     }
   }
 
+  // The stages up to `upto` against their records (see load).
+  void check_configuration(const CheckpointReader& r, Stage upto, const std::string& where) const {
+    auto differs = [&](Stage s, const std::string& key, const std::string& there, const std::string& here) {
+      return Error(where, std::string("stage '") + stage_name(s) + "' was produced under another configuration, " + key +
+                              "=" + there + " in the checkpoint",
+                   key + "=" + here);
+    };
+    for (int k = 1; k <= static_cast<int>(upto); ++k) {
+      const auto s = static_cast<Stage>(k);
+      const std::string key = pipeline_detail::record_key(s);
+      if (!r.has(key)) continue;
+      const ConfigRecord there = ConfigRecord::parse(r.get_string(key), r.where() + ", entry '" + key + "'");
+      if (const auto d = ConfigRecord::first_difference(stage_record(s), there))
+        throw differs(s, d->key, d->there, d->here);
+    }
+    if (upto >= Stage::vice && !r.has(pipeline_detail::record_key(Stage::vice)) && r.has("lirf/seed")) {
+      const auto seed = static_cast<std::uint64_t>(r.get_int("lirf/seed"));
+      if (seed != cfg_.seed) throw differs(Stage::vice, "seed", to_text(seed), to_text(cfg_.seed));
+    }
+  }
+
   // What the Loader cannot see entry by entry: counters that count a part of another.
   void check_loaded(const CheckpointReader& r, Stage upto) const {
     auto at_most = [&](const char* key, long v, const char* of, long total) {
@@ -583,6 +649,7 @@ class LirfPipeline {
   IrfRefreshStats refresh_stats_;
   EpisodeCallback on_episode_;
   bool partly_loaded_ = false;  // a load() failed after it began to overwrite (see load)
+  std::array<bool, 5> unrecorded_{};  // by Stage: loaded from a checkpoint without its record
 };
 
 }  // namespace lirf
