@@ -33,6 +33,7 @@
 #include "lirf/io/progress.hpp"
 #include "lirf/nn/network.hpp"
 #include "support/allocation_peak.hpp"
+#include "support/checkpoints.hpp"
 #include "support/error_text.hpp"
 #include "support/temp_dir.hpp"
 
@@ -64,17 +65,6 @@ bool same_bits(const Eigen::DenseBase<A>& a, const Eigen::DenseBase<B>& b) {
       if (std::memcmp(&x, &y, sizeof x) != 0) return false;
     }
   return true;
-}
-
-// A small checkpoint with one entry of every kind, for the corruption tests.
-lirf::CheckpointWriter small_checkpoint() {
-  lirf::CheckpointWriter w;
-  w.put("w", lirf::Mat<2, 3>::Constant(1.5f));
-  w.put("b", Eigen::VectorXd::LinSpaced(3, -1.0, 1.0));
-  w.put_scalar("lr", 3e-4);
-  w.put_int("step", 12345);
-  w.put_string("env", "pendulum");
-  return w;
 }
 
 // Hand-made checkpoint bytes: fixes the size field and checksum so only the entries matter.

@@ -2,7 +2,7 @@
 // on the toy MiniDoor world (shared fixtures: support/reward_fixtures.hpp).
 #include <limits>
 
-#include "support/checkpoint_edit.hpp"
+#include "support/checkpoints.hpp"
 #include "support/reward_fixtures.hpp"
 
 using namespace reward_test;

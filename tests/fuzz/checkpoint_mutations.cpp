@@ -32,7 +32,7 @@
 #include "lirf/nn/adam.hpp"
 #include "lirf/nn/mlp.hpp"
 #include "support/allocation_peak.hpp"
-#include "support/checkpoint_edit.hpp"
+#include "support/checkpoints.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {
@@ -68,15 +68,7 @@ void reseal(Bytes& b) {
 
 // ---- the seeds: valid checkpoints of several shapes -------------------------------------------
 
-Bytes every_kind() {
-  lirf::CheckpointWriter w;
-  w.put("w", lirf::Mat<2, 3>::Constant(1.5f));
-  w.put("b", Eigen::VectorXd::LinSpaced(3, -1.0, 1.0));
-  w.put_scalar("lr", 3e-4);
-  w.put_int("step", 12345);
-  w.put_string("env", "pendulum");
-  return w.bytes();
-}
+Bytes every_kind() { return small_checkpoint().bytes(); }
 
 Bytes empty_checkpoint() { return lirf::CheckpointWriter().bytes(); }
 

@@ -1,12 +1,26 @@
 #pragma once
-// Copying a checkpoint entry by entry, for tests that need one the library would never write
-// (a NaN parameter, a negative counter, a missing record) and for the fuzzer's oracle (what a
-// reader loaded, written back, must be the input again).
+// Checkpoints for tests: a small one with an entry of every kind, and copying one entry by
+// entry, for tests that need one the library would never write (a NaN parameter, a negative
+// counter, a missing record) and for the fuzzer's oracle (what a reader loaded, written back,
+// must be the input again).
 #include <Eigen/Core>
+#include <filesystem>
 #include <string>
 
 #include "lirf/core/error.hpp"
+#include "lirf/core/types.hpp"
 #include "lirf/io/checkpoint.hpp"
+
+// One entry of every kind: f32 and f64 matrices, a scalar, an integer, a string.
+inline lirf::CheckpointWriter small_checkpoint() {
+  lirf::CheckpointWriter w;
+  w.put("w", lirf::Mat<2, 3>::Constant(1.5f));
+  w.put("b", Eigen::VectorXd::LinSpaced(3, -1.0, 1.0));
+  w.put_scalar("lr", 3e-4);
+  w.put_int("step", 12345);
+  w.put_string("env", "pendulum");
+  return w;
+}
 
 // Writes every entry of `r` into `w` in the order it was written, in its own kind and dtype,
 // except those for which edit(name, w) returns true: edit has then written what it wants in
