@@ -6,6 +6,8 @@
 // exactly what its bytes say (written back, it gives the same bytes) or throw lirf::Error:
 // never crash, throw anything else, take long, or allocate out of proportion to its size.
 // Every 50th input also goes through a real file and must get the same verdict and message.
+// The string entries of what loaded also go through ConfigRecord::parse, which reads the stage
+// records LirfPipeline::load compares: it too must give lirf::Error or what text() writes back.
 //
 // LIRF_FUZZ_ITERATIONS (default 200000, sized to keep the ASan build's run short) and
 // LIRF_FUZZ_SEED (default 1) change the run; a failure names the seed, shape and iteration to
@@ -29,6 +31,7 @@
 
 #include "lirf/core/error.hpp"
 #include "lirf/io/checkpoint.hpp"
+#include "lirf/io/config_record.hpp"
 #include "lirf/nn/adam.hpp"
 #include "lirf/nn/mlp.hpp"
 #include "support/allocation_peak.hpp"
@@ -88,7 +91,8 @@ Bytes learner() {
   w.put_int("sac/opt/actor/t", opt.steps());
   w.put_scalar("sac/log_alpha", -0.5);
   w.put_int("stage", 2);
-  w.put_string("config", "seed=1 scale=0.002");
+  // A stage's configuration record, as LirfPipeline::save writes it (io/config_record.hpp).
+  w.put_string("lirf/config/vice", "lirf_version=0.1.0\nseed=1\nvice.classifier.lr=3e-04\nvice.reward=logit\n");
   return w.bytes();
 }
 
@@ -246,7 +250,7 @@ TEST_CASE("checkpoint reader survives seeded mutations of valid checkpoints unde
   std::vector<std::vector<Field>> layouts;
   for (const auto& s : seeds) layouts.push_back(length_fields(s.second));
   SplitMix rng{seed};
-  std::uint64_t loaded = 0, refused = 0, via_file = 0;
+  std::uint64_t loaded = 0, refused = 0, via_file = 0, records = 0;
   std::map<std::string, int> reasons;  // refusals with their numbers and names blanked
   double slowest = 0;
   for (std::uint64_t it = 0; it < iterations; ++it) {
@@ -283,6 +287,23 @@ TEST_CASE("checkpoint reader survives seeded mutations of valid checkpoints unde
     if (mem.loaded) {
       ++loaded;
       if (mem.back != input) FAIL("seed ", seed, " shape ", shape, " iteration ", it, ": loaded data that is not the input");
+      const lirf::CheckpointReader r = lirf::CheckpointReader::from_bytes(input);
+      for (const std::string& name : r.names()) {
+        std::string text;
+        try {
+          text = r.get_string(name);
+        } catch (const lirf::Error&) {
+          continue;  // not a string
+        }
+        try {
+          if (lirf::ConfigRecord::parse(text, "fuzz").text() != text)
+            FAIL("seed ", seed, " shape ", shape, " iteration ", it, ": a record of '", name, "' reads back otherwise");
+          ++records;
+        } catch (const lirf::Error&) {
+        } catch (const std::exception& e) {
+          FAIL("seed ", seed, " shape ", shape, " iteration ", it, ": ConfigRecord::parse threw ", e.what());
+        }
+      }
     } else {
       ++refused;
       std::string reason;
@@ -306,10 +327,12 @@ TEST_CASE("checkpoint reader survives seeded mutations of valid checkpoints unde
     }
   }
   MESSAGE("fuzzed ", iterations, " inputs (seed ", seed, "): ", loaded, " loaded, ", refused, " refused, ", via_file,
-          " also through a file; slowest ", slowest, " s");
+          " also through a file, ", records,
+          " string entries parsed as configuration records; slowest ", slowest, " s");
   if (env_or("LIRF_FUZZ_VERBOSE", 0) != 0)
     for (const auto& [reason, n] : reasons) MESSAGE(n, "  ", reason);
   CHECK(loaded + refused == iterations);
   CHECK(refused > iterations / 2);  // the mutations do break things
   CHECK(loaded > 0);                // and some are harmless (e.g. a re-sealed payload flip)
+  CHECK(records > 0);
 }
