@@ -49,26 +49,32 @@ int main(int argc, char** argv) {
     if (!cli.parse(argc, argv)) return 0;
     const auto t0 = std::chrono::steady_clock::now();
 
-    // D: stage 1 of a door_locking run with the same seed.
-    lirf::LirfPipelineConfig cfg;
-    cfg.seed = seed;
-    cfg.positives = 110;
-    cfg.task.buffer_size = steps;
-    cfg.task.learning_starts = 1000;
-    cfg.task.threads = 2;  // bit-identical to one thread, faster on two cores
-    World stage1_world;
-    lirf::LirfPipeline<World> stages(stage1_world, cfg);
-    stages.load(ckpt, lirf::Stage::vice);
+    // D: stage 1 of a door_locking run with the same seed, taken alone. This does not resume
+    // that run (its pipeline was configured by door_locking's options), so it is not load().
+    using Pipeline = lirf::LirfPipeline<World>;
+    lirf::Rng d_rng(seed);
+    Pipeline::ClassifierType d(lirf::ClassifierConfig{}, d_rng);  // its networks come from the file
+    const std::uint64_t d_seed = Pipeline::load_classifier(ckpt, d);
+    if (d_seed != seed)
+      throw lirf::Error("door_manual_irf", "--checkpoint " + ckpt + " holds a run of seed " + std::to_string(d_seed) +
+                                               ", not of --seed",
+                        std::to_string(seed));
     std::fprintf(stderr, "D from %s (seed %llu)\n", ckpt.c_str(), static_cast<unsigned long long>(seed));
+
+    lirf::SacConfig task;
+    task.buffer_size = steps;
+    task.learning_starts = 1000;
+    task.threads = 2;  // bit-identical to one thread, faster on two cores
+    const lirf::TaskRewardConfig task_reward;
 
     // Stage 4 with the scripted probe: the Manual IRF baseline.
     World world;
     lirf::Rng rng(seed + 200);
-    lirf::DefaultTaskSac<World> pi_t(cfg.task, rng);
+    lirf::DefaultTaskSac<World> pi_t(task, rng);
     ManualProbe probe;
     lirf::Progress progress("manual-irf lirf", steps);
     double recent = 0;
-    const auto stats = lirf::train_lirf(world, pi_t, stages.classifier(), probe, cfg.task_reward, steps, rng,
+    const auto stats = lirf::train_lirf(world, pi_t, d, probe, task_reward, steps, rng,
                                         [&](const lirf::EpisodeInfo& e) {
                                           recent = e.episode == 1 ? e.ret : 0.9 * recent + 0.1 * e.ret;
                                           progress.update(e.step, {{"return", recent}});
@@ -79,7 +85,7 @@ int main(int argc, char** argv) {
     World eval_world;
     lirf::Rng eval_rng(seed + 7777);
     const auto plain = lirf::evaluate(eval_world, pi_t, 100, eval_rng);
-    const auto verify = lirf::evaluate_verify(eval_world, pi_t, probe, stages.classifier(), 100, eval_rng);
+    const auto verify = lirf::evaluate_verify(eval_world, pi_t, probe, d, 100, eval_rng);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("| Manual IRF, time-aware door | success (100 episodes) |\n|---|---|\n");
     std::printf("| LIRF | %.3f |\n| LIRF+Verify | %.3f (mean %.2f iterations) |\n", plain.success_rate,

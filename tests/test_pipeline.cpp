@@ -514,6 +514,29 @@ TEST_CASE("a checkpoint without configuration records loads unchecked but for it
   CHECK(learned_numbers(redo.task_policy()) == learned_numbers(full.task_policy()));
 }
 
+// A program that takes D alone (door_manual_irf) does not resume the run, so the run's
+// configuration is not its to match: load() refused it, load_classifier takes D.
+TEST_CASE("load_classifier takes stage 1's D from a checkpoint of any configuration") {
+  TempDir dir("reward_take_d");
+  World env;
+  auto cfg = tiny_pipeline(4);
+  cfg.vice_steps = 200;
+  TinyLirf lirf(env, cfg);
+  lirf.save(dir.path / "none.ckpt");
+  lirf.run_vice();
+  lirf.save(dir.path / "vice.ckpt");
+  lirf::Rng rng(1);
+  lirf::SuccessClassifier<TinyNet> d(lirf::ClassifierConfig{}, rng);
+  CHECK(learned_numbers(d) != learned_numbers(lirf.vice().classifier()));
+  CHECK(TinyLirf::load_classifier(dir.path / "vice.ckpt", d) == 4);
+  CHECK(learned_numbers(d) == learned_numbers(lirf.vice().classifier()));
+  CHECK(d.stats().updates == lirf.classifier().stats().updates);
+  TinyLirf other(env, tiny_pipeline(4));
+  CHECK(contains(error_text([&] { other.load(dir.path / "vice.ckpt"); }), "vice_steps=200 in the checkpoint"));
+  CHECK(contains(error_text([&] { TinyLirf::load_classifier(dir.path / "none.ckpt", d); }),
+                 "needs a checkpoint with stage 'vice' done (got none)"));
+}
+
 // ---- any learner that meets the concepts ------------------------------------------------------
 
 namespace {

@@ -471,12 +471,8 @@ class LirfPipeline {
     if (upto < 0 || upto > 4)
       throw Error("LirfPipeline::load(" + path.string() + ")", "last must be a Stage", to_text(upto));
     const CheckpointReader r(path);
-    if (!r.has("lirf/kind") || r.get_string("lirf/kind") != "lirf-pipeline-1")
-      throw Error("LirfPipeline::load(" + path.string() + ")", "not a LIRF pipeline checkpoint", "");
-    const std::int64_t k = r.get_int("lirf/stages_done");
-    if (k < 0 || k > 4)
-      throw Error("LirfPipeline::load(" + path.string() + ")", "stages_done out of range", to_text(k));
-    const auto stage = static_cast<Stage>(std::min<std::int64_t>(k, upto));
+    const Stage done = stages_in(r, "LirfPipeline::load(" + path.string() + ")");
+    const auto stage = static_cast<Stage>(std::min(static_cast<int>(done), upto));
     check_configuration(r, stage, "LirfPipeline::load(" + path.string() + ")");
     pipeline_detail::Loader<State> loader{r};
     try {
@@ -489,6 +485,21 @@ class LirfPipeline {
     for (int s = 1; s <= static_cast<int>(stage); ++s)
       unrecorded_[static_cast<std::size_t>(s)] = !r.has(pipeline_detail::record_key(Stage(s)));
     done_ = stage;
+  }
+
+  // Stage 1's D alone, from a checkpoint of this pipeline type that holds it, whatever
+  // configuration produced it, into `d` (built from any ClassifierConfig: the frame buffers are
+  // its own, the networks and optimiser the checkpoint's). For a program that takes D without
+  // resuming the run, as the Manual IRF baseline does; load() is for resuming. Returns the seed
+  // of the run that trained D.
+  static std::uint64_t load_classifier(const std::filesystem::path& path, ClassifierType& d) {
+    const std::string where = "LirfPipeline::load_classifier(" + path.string() + ")";
+    const CheckpointReader r(path);
+    const Stage done = stages_in(r, where);
+    if (done < Stage::vice) throw Error(where, "needs a checkpoint with stage 'vice' done", stage_name(done));
+    load_learner(r, "classifier", d);
+    d.set_updates(r.get_int("classifier/updates", 0, pipeline_detail::max_count));
+    return static_cast<std::uint64_t>(r.get_int("lirf/seed"));
   }
 
   // The configuration that produces stage s, as save() records it: lirf_version, then every
@@ -583,6 +594,15 @@ class LirfPipeline {
         }
       }
     }
+  }
+
+  // The stages a pipeline checkpoint holds; lirf::Error(where, ...) for any other checkpoint.
+  static Stage stages_in(const CheckpointReader& r, const std::string& where) {
+    if (!r.has("lirf/kind") || r.get_string("lirf/kind") != "lirf-pipeline-1")
+      throw Error(where, "not a LIRF pipeline checkpoint", "");
+    const std::int64_t k = r.get_int("lirf/stages_done");
+    if (k < 0 || k > 4) throw Error(where, "stages_done out of range", to_text(k));
+    return static_cast<Stage>(k);
   }
 
   // The stages up to `upto` against their records (see load).
