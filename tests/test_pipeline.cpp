@@ -457,6 +457,20 @@ TEST_CASE("resuming under another configuration is an error naming the first dif
   // A setting that gives bit-identical results is not compared.
   CHECK(resume(changed([](auto& c) { c.task.threads = c.probe.threads = 2; })).empty());
 
+  // matching_stages: what load(path, last) can keep under a configuration.
+  auto matching = [&](const lirf::LirfPipelineConfig& cfg) {
+    World env;
+    TinyLirf lirf(env, cfg);
+    return lirf.matching_stages(path);
+  };
+  CHECK(matching(tiny_pipeline(1)) == lirf::Stage::lirf);
+  CHECK(matching(longer) == lirf::Stage::irf);
+  CHECK(matching(probe) == lirf::Stage::negatives);
+  CHECK(matching(changed([](auto& c) { c.negatives = 7; })) == lirf::Stage::vice);
+  CHECK(matching(vice_steps) == lirf::Stage::none);
+  CHECK(matching(tiny_pipeline(2)) == lirf::Stage::none);
+  CHECK(resume(probe, matching(probe)).empty());
+
   // Another library version is another configuration; a record that is not key=value lines is refused.
   auto with_record = [&](const std::string& text) {
     edit_checkpoint(path, [&](const std::string& name, lirf::CheckpointWriter& w) {

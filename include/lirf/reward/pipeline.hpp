@@ -487,6 +487,20 @@ class LirfPipeline {
     done_ = stage;
   }
 
+  // The last stage of the checkpoint at `path` that was produced, as was every stage before it,
+  // under this pipeline's configuration (Stage::none if stage 1 was not): load(path,
+  // matching_stages(path)) keeps exactly the stages whose configuration still matches and
+  // leaves the rest to run again, where load(path) would refuse. A stage without a record
+  // counts as matching, as load() accepts it.
+  Stage matching_stages(const std::filesystem::path& path) const {
+    const std::string where = "LirfPipeline::matching_stages(" + path.string() + ")";
+    const CheckpointReader r(path);
+    const Stage done = stages_in(r, where);
+    for (int k = 1; k <= static_cast<int>(done); ++k)
+      if (configuration_difference(r, static_cast<Stage>(k), where)) return static_cast<Stage>(k - 1);
+    return done;
+  }
+
   // Stage 1's D alone, from a checkpoint of this pipeline type that holds it, whatever
   // configuration produced it, into `d` (built from any ClassifierConfig: the frame buffers are
   // its own, the networks and optimiser the checkpoint's). For a program that takes D without
@@ -607,23 +621,26 @@ class LirfPipeline {
 
   // The stages up to `upto` against their records (see load).
   void check_configuration(const CheckpointReader& r, Stage upto, const std::string& where) const {
-    auto differs = [&](Stage s, const std::string& key, const std::string& there, const std::string& here) {
+    for (int k = 1; k <= static_cast<int>(upto); ++k)
+      if (auto e = configuration_difference(r, static_cast<Stage>(k), where)) throw *e;
+  }
+  // Stage s's record against stage_record(s): the error load() gives for the first difference,
+  // or nothing if they agree or the checkpoint has no record (for stage 1 then, the seed).
+  std::optional<Error> configuration_difference(const CheckpointReader& r, Stage s, const std::string& where) const {
+    auto differs = [&](const std::string& key, const std::string& there, const std::string& here) {
       return Error(where, std::string("stage '") + stage_name(s) + "' was produced under another configuration, " + key +
                               "=" + there + " in the checkpoint",
                    key + "=" + here);
     };
-    for (int k = 1; k <= static_cast<int>(upto); ++k) {
-      const auto s = static_cast<Stage>(k);
-      const std::string key = pipeline_detail::record_key(s);
-      if (!r.has(key)) continue;
+    const std::string key = pipeline_detail::record_key(s);
+    if (r.has(key)) {
       const ConfigRecord there = ConfigRecord::parse(r.get_string(key), r.where() + ", entry '" + key + "'");
-      if (const auto d = ConfigRecord::first_difference(stage_record(s), there))
-        throw differs(s, d->key, d->there, d->here);
-    }
-    if (upto >= Stage::vice && !r.has(pipeline_detail::record_key(Stage::vice)) && r.has("lirf/seed")) {
+      if (const auto d = ConfigRecord::first_difference(stage_record(s), there)) return differs(d->key, d->there, d->here);
+    } else if (s == Stage::vice && r.has("lirf/seed")) {
       const auto seed = static_cast<std::uint64_t>(r.get_int("lirf/seed"));
-      if (seed != cfg_.seed) throw differs(Stage::vice, "seed", to_text(seed), to_text(cfg_.seed));
+      if (seed != cfg_.seed) return differs("seed", to_text(seed), to_text(cfg_.seed));
     }
+    return std::nullopt;
   }
 
   // What the Loader cannot see entry by entry: counters that count a part of another.
