@@ -10,6 +10,7 @@
 #include <type_traits>
 
 #include "lirf/core/concepts.hpp"
+#include "lirf/core/fields.hpp"
 #include "lirf/core/random.hpp"
 #include "lirf/core/types.hpp"
 
@@ -46,9 +47,11 @@ concept Agent = PolicyFor<A, E> &&
     };
 
 // The configuration an agent is built from: a copyable value whose validate() throws lirf::Error
-// (naming the field and the value) when a setting is out of range.
+// (naming the field and the value) when a setting is out of range, and whose visit_fields(v)
+// lists every field (core/fields.hpp), so that a checkpoint records the configuration that
+// produced it and a resumed run is checked against it.
 template <class C>
-concept AgentConfig = std::copyable<C> && requires(const C& c) { c.validate(); };
+concept AgentConfig = std::copyable<C> && VisitsFields<C> && requires(const C& c) { c.validate(); };
 
 // An agent the pipeline can build for itself: it names its configuration type A::Config and is
 // constructed as A(config, rng), drawing its initial parameters from rng and from nothing else,
@@ -128,14 +131,14 @@ concept SerializableState =
 // ---- Checkpointable ---------------------------------------------------------------------------
 
 // A component whose learned numbers can be saved, loaded and copied (Sac, SuccessClassifier).
-// visit_state(v) calls v(name, Vector&) for every learned parameter vector, and
+// visit_state(v) calls v(name, ParamsRef) for every learned parameter vector, and
 // visit_optimisers(v) calls v(name, Adam&) for every optimiser (nn/adam.hpp; a learner without
 // one visits none): the same names in the same order on every call and every instance of the
 // type, since saving, loading and copying pair them up by that order. Loading writes through
 // the references; anything derived from those numbers must follow them.
 template <class L>
 concept Checkpointable = requires(L& l) {
-  l.visit_state([](const char*, Vector&) {});
+  l.visit_state([](const char*, ParamsRef) {});
   l.visit_optimisers([](const char*, auto&) {});
 };
 

@@ -23,7 +23,8 @@
 // from cfg.seed, and nothing a stage needs lives outside what save() writes; so loading a
 // checkpoint after stage k and running the rest gives bit-identical results to an
 // uninterrupted run. (Mid-stage resumption would also need the SAC replay buffer and step count,
-// which Sac does not expose for restoring.)
+// which Sac does not expose for restoring.) That holds only under the configuration that
+// produced the checkpoint, so each stage's is recorded with it and load() compares (see load).
 //
 // pi_T for stage 4 is a separate agent: with LirfStart::fine_tune it starts from pi_T^0's
 // networks, optimiser moments and temperature (not its replay buffer: its stored rewards are
@@ -33,6 +34,7 @@
 // against N and pi_T's latest outcomes (irf_refresh.hpp); load(path, Stage::irf) re-runs stage 4
 // of a finished checkpoint, e.g. with or without it.
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -43,6 +45,9 @@
 
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
+#include "lirf/core/fields.hpp"
+#include "lirf/core/version.hpp"
+#include "lirf/io/config_record.hpp"
 #include "lirf/reward/checkpointing.hpp"
 #include "lirf/reward/irf.hpp"
 #include "lirf/reward/irf_refresh.hpp"
@@ -58,6 +63,14 @@ namespace lirf {
 enum class LirfStart { fine_tune, from_scratch };
 enum class Stage : int { none = 0, vice = 1, negatives = 2, irf = 3, lirf = 4 };
 
+inline const char* enum_name(LirfStart s) {
+  switch (s) {
+    case LirfStart::fine_tune: return "fine_tune";
+    case LirfStart::from_scratch: return "from_scratch";
+  }
+  return "?";
+}
+
 inline const char* stage_name(Stage s) {
   switch (s) {
     case Stage::none: return "none";
@@ -72,6 +85,8 @@ inline const char* stage_name(Stage s) {
 // The probe's configuration when the probe is a fixed policy: nothing to configure.
 struct NoConfig {
   void validate() const {}
+  template <class V>
+  void visit_fields(V&&) const {}
 };
 
 // The stages' settings, whatever the agents.
@@ -105,6 +120,27 @@ struct LirfStageConfig {
     task_reward.validate();
     irf_refresh.validate();
   }
+
+  // Every field with the stage whose result it shapes, for the record a checkpoint keeps of
+  // each stage's configuration (lirf/core/fields.hpp, LirfPipeline::save). A stage's result
+  // depends on its own settings and, through its inputs, on every earlier stage's, which are
+  // recorded there: so seed, which every stage's random streams derive from, is stage 1's.
+  template <class V>
+  void visit_fields(V&& v) const {
+    static_assert(field_count<LirfStageConfig>() == 12, "LirfStageConfig has another field: add it to visit_fields");
+    v("positives", positives, Stage::vice);
+    v("vice_steps", vice_steps, Stage::vice);
+    v("vice", vice, Stage::vice);
+    v("negatives", negatives, Stage::negatives);
+    v("negative_rollouts", negative_rollouts, Stage::negatives);
+    v("irf_steps", irf_steps, Stage::irf);
+    v("replace_destroyed_positives", replace_destroyed_positives, Stage::irf);
+    v("lirf_steps", lirf_steps, Stage::lirf);
+    v("task_reward", task_reward, Stage::lirf);
+    v("irf_refresh", irf_refresh, Stage::lirf);
+    v("start", start, Stage::lirf);
+    v("seed", seed, Stage::vice);
+  }
 };
 
 // The stages' settings and the agents' own configurations: TaskConfig for pi_T^0 and pi_T,
@@ -133,6 +169,19 @@ struct BasicLirfPipelineConfig : LirfStageConfig {
     task.validate();
     if (lirf_task) lirf_task->validate();
     probe.validate();
+  }
+
+  // As LirfStageConfig's, and the agents' configurations: pi_T^0's in stage 1, pi_R's in
+  // stage 3, and as lirf_task the one stage 4's pi_T is built from, whether lirf_task is set or
+  // falls back to task (the same agent either way).
+  template <class V>
+  void visit_fields(V&& v) const {
+    static_assert(field_count<BasicLirfPipelineConfig>() == 4,
+                  "BasicLirfPipelineConfig has another field: add it to visit_fields");
+    LirfStageConfig::visit_fields(v);
+    v("task", task, Stage::vice);
+    v("lirf_task", stage4_task(), Stage::lirf);
+    v("probe", probe, Stage::irf);
   }
 };
 
@@ -191,6 +240,11 @@ struct probe_config { using type = NoConfig; };
 struct Optional {};
 inline constexpr Optional may_be_missing{};
 
+// The largest counter a checkpoint may hold: statistics() hands counters out as doubles, which
+// are exact up to 2^53, and no run counts that far (it would take a billion steps a second for
+// over a hundred days), so anything larger is damage, not a result.
+inline constexpr std::int64_t max_count = std::int64_t{1} << 53;
+
 struct Saver {
   static constexpr bool loads = false;
   CheckpointWriter& w;
@@ -199,21 +253,32 @@ struct Saver {
   template <class T> void count(const char* key, const T& v, Optional = {}) {
     w.put_int(key, static_cast<std::int64_t>(v));
   }
-  void real(const char* key, double v) { w.put_scalar(key, v); }
+  void probability(const char* key, double v) { w.put_scalar(key, v); }
   bool present(const char*, bool here) const { return here; }
 };
 
+// Loads what it visits and refuses what no run produces: a counter outside [0, max_count], a
+// probability outside [0, 1], an empty P or N (their stage draws at least one), a non-finite
+// network parameter or optimiser state (load_learner), so a damaged checkpoint fails here,
+// naming the entry, rather than a stage later.
 template <class State>
 struct Loader {
   static constexpr bool loads = true;
   const CheckpointReader& r;
   template <class L> void learner(const char* key, L& l) { load_learner(r, key, l); }
-  void states(const char* key, std::vector<State>& s) { s = get_states<State>(r, key); }
-  template <class T> void count(const char* key, T& v) { v = static_cast<T>(r.get_int(key)); }
-  template <class T> void count(const char* key, T& v, Optional) {
-    v = r.has(key) ? static_cast<T>(r.get_int(key)) : T(0);
+  void states(const char* key, std::vector<State>& s) {
+    s = get_states<State>(r, key);
+    if (s.empty()) throw Error(r.where(), std::string("entry '") + key + "' holds no states, but its stage is done", "0");
   }
-  void real(const char* key, double& v) { v = r.get_scalar(key); }
+  template <class T> void count(const char* key, T& v) { v = static_cast<T>(r.get_int(key, 0, max_count)); }
+  template <class T> void count(const char* key, T& v, Optional) {
+    v = r.has(key) ? static_cast<T>(r.get_int(key, 0, max_count)) : T(0);
+  }
+  void probability(const char* key, double& v) {
+    v = r.get_scalar(key);
+    if (!(v >= 0 && v <= 1))  // NaN fails too
+      throw Error(r.where(), std::string("entry '") + key + "' must be a probability in [0, 1]", to_text(v));
+  }
   bool present(const char* key, bool) const { return r.has(key); }
 };
 
@@ -225,12 +290,25 @@ struct Statistics {
     values.emplace_back(key, static_cast<double>(s.size()));
   }
   template <class T> void count(const char* key, const T& v, Optional = {}) { values.emplace_back(key, double(v)); }
-  void real(const char* key, double v) { values.emplace_back(key, v); }
+  void probability(const char* key, double v) { values.emplace_back(key, v); }
   bool present(const char*, bool here) const { return here; }
 };
 
 template <Configurable P>
 struct probe_config<P> { using type = typename P::Config; };
+
+// Records the fields of a pipeline configuration that visit_fields assigns to `stage`.
+struct StageRecorder {
+  ConfigRecord& record;
+  Stage stage;
+  template <class T>
+  void operator()(const char* name, const T& value, Stage of) const {
+    if (of == stage) record.add_value(name, value);
+  }
+};
+
+// The checkpoint entry that holds stage s's record.
+inline std::string record_key(Stage s) { return std::string("lirf/config/") + stage_name(s); }
 }  // namespace pipeline_detail
 
 template <InteractiveEnvironment Env, class TaskAgent = DefaultTaskSac<Env>, class ViceT = DefaultVice<Env>,
@@ -355,12 +433,18 @@ class LirfPipeline {
     }
   }
 
-  // Everything the finished stages produced: networks, optimisers, P, N, counters.
+  // Everything the finished stages produced: networks, optimisers, P, N, counters; and for each
+  // finished stage, as lirf/config/<stage>, the record of the configuration that produced it
+  // (stage_record), except for a stage loaded from a checkpoint that had none: what produced
+  // that one is unknown, and stays so.
   void save(const std::filesystem::path& path) {
     CheckpointWriter w;
     w.put_string("lirf/kind", "lirf-pipeline-1");
     w.put_int("lirf/stages_done", static_cast<int>(done_));
     w.put_int("lirf/seed", static_cast<std::int64_t>(cfg_.seed));
+    for (int s = 1; s <= static_cast<int>(done_); ++s)
+      if (!unrecorded_[static_cast<std::size_t>(s)])
+        w.put_string(pipeline_detail::record_key(Stage(s)), stage_record(Stage(s)).text());
     pipeline_detail::Saver saver{w};
     visit_results(*this, saver, done_);
     w.write(path);
@@ -370,21 +454,76 @@ class LirfPipeline {
   // With `last`, restores no stage after it, so later stages run again (e.g. stage 4 with
   // another configuration on the same D, N and pi_R). Must be called on a pipeline that has
   // not run yet (its networks are overwritten).
+  //
+  // Resuming continues the run that wrote the checkpoint, so every stage it restores must have
+  // been produced by this pipeline's configuration: its record (see save) must equal
+  // stage_record() here, else lirf::Error names the first differing field with both values,
+  // before anything is overwritten. Only the stages restored are compared, so load(path,
+  // Stage::irf) takes another stage-4 setting. A checkpoint written before records existed is
+  // accepted without them (what produced it is unknown), but for the seed, which it holds.
+  //
+  // What it loads is checked as it goes (the Loader above, and check_loaded), and a pipeline
+  // whose load failed once it had begun to overwrite its networks refuses to run or load
+  // again: it is neither fresh nor restored.
   void load(const std::filesystem::path& path, Stage last = Stage::lirf) {
     expect(Stage::none, "load");
     const int upto = static_cast<int>(last);
     if (upto < 0 || upto > 4)
       throw Error("LirfPipeline::load(" + path.string() + ")", "last must be a Stage", to_text(upto));
     const CheckpointReader r(path);
-    if (!r.has("lirf/kind") || r.get_string("lirf/kind") != "lirf-pipeline-1")
-      throw Error("LirfPipeline::load(" + path.string() + ")", "not a LIRF pipeline checkpoint", "");
-    const std::int64_t k = r.get_int("lirf/stages_done");
-    if (k < 0 || k > 4)
-      throw Error("LirfPipeline::load(" + path.string() + ")", "stages_done out of range", to_text(k));
-    const auto stage = static_cast<Stage>(std::min<std::int64_t>(k, upto));
+    const Stage done = stages_in(r, "LirfPipeline::load(" + path.string() + ")");
+    const auto stage = static_cast<Stage>(std::min(static_cast<int>(done), upto));
+    check_configuration(r, stage, "LirfPipeline::load(" + path.string() + ")");
     pipeline_detail::Loader<State> loader{r};
-    visit_results(*this, loader, stage);
+    try {
+      visit_results(*this, loader, stage);
+      check_loaded(r, stage);
+    } catch (...) {
+      partly_loaded_ = true;
+      throw;
+    }
+    for (int s = 1; s <= static_cast<int>(stage); ++s)
+      unrecorded_[static_cast<std::size_t>(s)] = !r.has(pipeline_detail::record_key(Stage(s)));
     done_ = stage;
+  }
+
+  // The last stage of the checkpoint at `path` that was produced, as was every stage before it,
+  // under this pipeline's configuration (Stage::none if stage 1 was not): load(path,
+  // matching_stages(path)) keeps exactly the stages whose configuration still matches and
+  // leaves the rest to run again, where load(path) would refuse. A stage without a record
+  // counts as matching, as load() accepts it.
+  Stage matching_stages(const std::filesystem::path& path) const {
+    const std::string where = "LirfPipeline::matching_stages(" + path.string() + ")";
+    const CheckpointReader r(path);
+    const Stage done = stages_in(r, where);
+    for (int k = 1; k <= static_cast<int>(done); ++k)
+      if (configuration_difference(r, static_cast<Stage>(k), where)) return static_cast<Stage>(k - 1);
+    return done;
+  }
+
+  // Stage 1's D alone, from a checkpoint of this pipeline type that holds it, whatever
+  // configuration produced it, into `d` (built from any ClassifierConfig: the frame buffers are
+  // its own, the networks and optimiser the checkpoint's). For a program that takes D without
+  // resuming the run, as the Manual IRF baseline does; load() is for resuming. Returns the seed
+  // of the run that trained D.
+  static std::uint64_t load_classifier(const std::filesystem::path& path, ClassifierType& d) {
+    const std::string where = "LirfPipeline::load_classifier(" + path.string() + ")";
+    const CheckpointReader r(path);
+    const Stage done = stages_in(r, where);
+    if (done < Stage::vice) throw Error(where, "needs a checkpoint with stage 'vice' done", stage_name(done));
+    load_learner(r, "classifier", d);
+    d.set_updates(r.get_int("classifier/updates", 0, pipeline_detail::max_count));
+    return static_cast<std::uint64_t>(r.get_int("lirf/seed"));
+  }
+
+  // The configuration that produces stage s, as save() records it: lirf_version, then every
+  // setting visit_fields assigns to s (with the agents' configurations as task, lirf_task and
+  // probe), in that order, as key=value lines (io/config_record.hpp).
+  ConfigRecord stage_record(Stage s) const {
+    ConfigRecord r;
+    r.add("lirf_version", std::string(version));
+    cfg_.visit_fields(pipeline_detail::StageRecorder{r, s});
+    return r;
   }
 
   // The finished stages' counters by their checkpoint keys, and |P| and |N| (for logs).
@@ -425,6 +564,9 @@ class LirfPipeline {
 
  private:
   void expect(Stage before, const char* what) const {
+    if (partly_loaded_)
+      throw Error(std::string("LirfPipeline::") + what,
+                  "a load() that failed left this pipeline partly overwritten; build a new one", "");
     if (done_ != before)
       throw Error(std::string("LirfPipeline::") + what,
                   std::string("needs stage '") + stage_name(before) + "' done last", stage_name(done_));
@@ -452,8 +594,8 @@ class LirfPipeline {
     if (upto >= Stage::lirf) {
       v.learner("task", self.task_);
       v.count("lirf/episodes", self.task_reward_stats_.episodes);
-      v.real("lirf/mean_d_star", self.task_reward_stats_.mean_d_star);
-      v.real("lirf/last_d_star", self.task_reward_stats_.last_d_star);
+      v.probability("lirf/mean_d_star", self.task_reward_stats_.mean_d_star);
+      v.probability("lirf/last_d_star", self.task_reward_stats_.last_d_star);
       v.count("lirf/retried", self.task_reward_stats_.retried, pipeline_detail::may_be_missing);  // older files: none
       if constexpr (learned_probe) {
         // Present when stage 4 refreshed a copy of pi_R.
@@ -466,6 +608,52 @@ class LirfPipeline {
         }
       }
     }
+  }
+
+  // The stages a pipeline checkpoint holds; lirf::Error(where, ...) for any other checkpoint.
+  static Stage stages_in(const CheckpointReader& r, const std::string& where) {
+    if (!r.has("lirf/kind") || r.get_string("lirf/kind") != "lirf-pipeline-1")
+      throw Error(where, "not a LIRF pipeline checkpoint", "");
+    const std::int64_t k = r.get_int("lirf/stages_done");
+    if (k < 0 || k > 4) throw Error(where, "stages_done out of range", to_text(k));
+    return static_cast<Stage>(k);
+  }
+
+  // The stages up to `upto` against their records (see load).
+  void check_configuration(const CheckpointReader& r, Stage upto, const std::string& where) const {
+    for (int k = 1; k <= static_cast<int>(upto); ++k)
+      if (auto e = configuration_difference(r, static_cast<Stage>(k), where)) throw *e;
+  }
+  // Stage s's record against stage_record(s): the error load() gives for the first difference,
+  // or nothing if they agree or the checkpoint has no record (for stage 1 then, the seed).
+  std::optional<Error> configuration_difference(const CheckpointReader& r, Stage s, const std::string& where) const {
+    auto differs = [&](const std::string& key, const std::string& there, const std::string& here) {
+      return Error(where, std::string("stage '") + stage_name(s) + "' was produced under another configuration, " + key +
+                              "=" + there + " in the checkpoint",
+                   key + "=" + here);
+    };
+    const std::string key = pipeline_detail::record_key(s);
+    if (r.has(key)) {
+      const ConfigRecord there = ConfigRecord::parse(r.get_string(key), r.where() + ", entry '" + key + "'");
+      if (const auto d = ConfigRecord::first_difference(stage_record(s), there)) return differs(d->key, d->there, d->here);
+    } else if (s == Stage::vice && r.has("lirf/seed")) {
+      const auto seed = static_cast<std::uint64_t>(r.get_int("lirf/seed"));
+      if (seed != cfg_.seed) return differs("seed", to_text(seed), to_text(cfg_.seed));
+    }
+    return std::nullopt;
+  }
+
+  // What the Loader cannot see entry by entry: counters that count a part of another.
+  void check_loaded(const CheckpointReader& r, Stage upto) const {
+    auto at_most = [&](const char* key, long v, const char* of, long total) {
+      if (v > total)
+        throw Error(r.where(), std::string("entry '") + key + "' must be at most '" + of + "' = " + to_text(total),
+                    to_text(v));
+    };
+    if (upto >= Stage::irf)
+      at_most("irf/positive_episodes", irf_report_.positive_episodes, "irf/episodes", irf_report_.episodes);
+    if (upto >= Stage::lirf)  // a re-perform follows a paid episode
+      at_most("lirf/retried", task_reward_stats_.retried, "lirf/episodes", task_reward_stats_.episodes);
   }
 
   void start_refreshed_probe() {
@@ -497,6 +685,8 @@ class LirfPipeline {
   std::optional<ProbeAgent> refreshed_;  // stage 4's learning copy of pi_R (irf_refresh only)
   IrfRefreshStats refresh_stats_;
   EpisodeCallback on_episode_;
+  bool partly_loaded_ = false;  // a load() failed after it began to overwrite (see load)
+  std::array<bool, 5> unrecorded_{};  // by Stage: loaded from a checkpoint without its record
 };
 
 }  // namespace lirf
