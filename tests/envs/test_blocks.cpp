@@ -290,11 +290,29 @@ TEST_CASE("blocks sampled successes succeed and survive a gentle poke") {
     CHECK(w.success());
     w.probe().step(WeightedBlocks::poke_action(0.04, rng.uniform(-3.0, 3.0), 0.05));
     CHECK(w.success());
-    // The upper two blocks were placed by hand, so their weights are known (light).
-    const int top = WeightedBlocks::tower(s).value()[2];
-    CHECK(WeightedBlocks::weight_feature(s, top) == 0);
+    // A presented tower: the robot has picked none of its blocks, so no weight is known.
+    for (int b = 0; b < WeightedBlocks::num_blocks; ++b) CHECK(WeightedBlocks::weight_feature(s, b) == -1);
   }
   CHECK(xs.size() == 50);  // varied examples
+}
+
+TEST_CASE("blocks towers sampled as hefted show the upper blocks' weights, and frames show none") {
+  WeightedBlocks w;
+  Rng rng(16);
+  for (int i = 0; i < 20; ++i) {
+    const State s = w.sample_tower(rng, 0, WeightedBlocks::TowerWeights::hefted);
+    const auto t = WeightedBlocks::tower(s).value();
+    CHECK(WeightedBlocks::weight_feature(s, t[1]) == 0);  // placed by the robot: light
+    CHECK(WeightedBlocks::weight_feature(s, t[2]) == 0);
+    w.restore(s);
+    const auto f = lirf::frame(w);
+    const auto o = w.observe();
+    for (int k = 0; k < WeightedBlocks::num_blocks; ++k) {
+      CHECK(f[4 * k + 3] == -1);  // the classifier's frame carries no weight
+      CHECK(f.segment<3>(4 * k) == o.segment<3>(4 * k));
+      CHECK(w.probe().observe()[4 * k + 3] == -1);  // nor does the probe's observation
+    }
+  }
 }
 
 TEST_CASE("blocks restore rejects an invalid state") {

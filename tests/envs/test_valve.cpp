@@ -296,14 +296,14 @@ TEST_CASE("valve history tells a turning valve from a locked one") {
   auto o = probe.reset(rng);
   policy.begin_episode();
   for (int t = 0; t < ScrewValve::Probe::horizon; ++t)
-    o = probe.step(policy.act(lirf::frame(h), rng, true)).observation;
+    o = probe.step(policy.act(h.base().observe(), rng, true)).observation;
   CHECK(frames_differ(o));
   h.restore(h.sample_success(rng));
   auto locked_probe = h.probe();
   o = locked_probe.reset(rng);
   policy.begin_episode();
   for (int t = 0; t < ScrewValve::Probe::horizon; ++t)
-    o = locked_probe.step(policy.act(lirf::frame(h), rng, true)).observation;
+    o = locked_probe.step(policy.act(h.base().observe(), rng, true)).observation;
   CHECK_FALSE(frames_differ(o));
 }
 
