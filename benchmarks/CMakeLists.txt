@@ -8,6 +8,7 @@ endfunction()
 
 lirf_benchmark(sac_pendulum sac_pendulum.cpp)
 lirf_benchmark(sac_update sac_update.cpp)
+lirf_benchmark(kernels kernels.cpp)
 
 if(TARGET lirf::envs)
   include(${CMAKE_CURRENT_SOURCE_DIR}/worlds.cmake)
@@ -28,6 +29,10 @@ if(LIRF_BUILD_TESTS)
   set_tests_properties(benchmark_sac_pendulum_caps_the_budget PROPERTIES
     LABELS example PASS_REGULAR_EXPRESSION "^sac_pendulum: --steps must be in \\[1, 100000000\\] \\(got 100000000000\\)"
     TIMEOUT 60)
+  # The kernel benchmark at a tiny budget: every kernel runs and the line names its efficiency.
+  add_test(NAME benchmark_kernels_reports_efficiency COMMAND kernels --seconds 0.001)
+  set_tests_properties(benchmark_kernels_reports_efficiency PROPERTIES
+    LABELS example PASS_REGULAR_EXPRESSION "kernels gflops=[0-9.]+ peak_fraction=[0-9.]+ fma_peak_gflops=[0-9.]+|built without SIMD")
   add_test(NAME benchmark_sac_update_names_the_option COMMAND sac_update --threads 0)
   set_tests_properties(benchmark_sac_update_names_the_option PROPERTIES
     LABELS example PASS_REGULAR_EXPRESSION "^sac_update: --threads must be in \\[1, 2\\] \\(got 0\\)")

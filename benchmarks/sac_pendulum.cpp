@@ -13,6 +13,7 @@
 #include "lirf/core.hpp"
 #include "lirf/envs/pendulum.hpp"
 #include "lirf/io/cli.hpp"
+#include "peak.hpp"
 
 int main(int argc, char** argv) {
   return lirf::run_program("sac_pendulum", [&]() -> int {
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
     cfg.batch_size = 100;
     cfg.buffer_size = 10000;
     cfg.learning_starts = 100;
+    const auto peak = lirf::bench::measure_fma_peak();
     lirf::Rng rng(seed);
     lirf::Pendulum env;
     Agent agent(cfg, rng);
@@ -40,9 +42,13 @@ int main(int argc, char** argv) {
     const auto ev = lirf::evaluate(env, agent, 10, eval_rng);
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
-    std::printf("updates=%lld steps=%ld\n", static_cast<long long>(agent.stats().updates), steps);
-    std::printf("sac_pendulum seconds=%.3f final_return=%.1f peak_rss_mb=%.1f seed=%llu\n", seconds,
-                ev.mean_return, ru.ru_maxrss / 1024.0, static_cast<unsigned long long>(seed));
+    const double updates = double(agent.stats().updates);
+    // The updates' dense arithmetic over the whole training time (the world's steps included).
+    const double gflops = updates * lirf::bench::sac_update_flops<Agent>(double(cfg.batch_size)) / seconds * 1e-9;
+    std::printf("updates=%.0f steps=%ld fma_peak_gflops=%.1f width=%d\n", updates, steps, peak.gflops, peak.width);
+    std::printf("sac_pendulum seconds=%.3f final_return=%.1f peak_rss_mb=%.1f seed=%llu gflops=%.1f peak_fraction=%.2f\n",
+                seconds, ev.mean_return, ru.ru_maxrss / 1024.0, static_cast<unsigned long long>(seed), gflops,
+                gflops / peak.gflops);
     return 0;
   });
 }

@@ -6,6 +6,7 @@
 
 #include "lirf/io/cli.hpp"
 #include "lirf/rl/sac.hpp"
+#include "peak.hpp"
 
 int main(int argc, char** argv) {
   return lirf::run_program("sac_update", [&]() -> int {
@@ -15,11 +16,13 @@ int main(int argc, char** argv) {
     cli.option("--updates", updates, "timed gradient steps", lirf::within(1L, 100'000'000L));
     cli.option("--threads", threads, "threads per update (the same numbers either way)", lirf::within(1, 2));
     if (!cli.parse(argc, argv)) return 0;
+    const auto peak = lirf::bench::measure_fma_peak();
     lirf::Rng rng(1);
     lirf::SacConfig cfg;
     cfg.threads = threads;
     cfg.buffer_size = 100000;
-    lirf::Sac<32, 8> sac(cfg, rng);
+    using Agent = lirf::Sac<32, 8>;
+    Agent sac(cfg, rng);
     for (int i = 0; i < 20000; ++i) {
       const lirf::Vec<32> o = lirf::Vec<32>::Random(), o2 = lirf::Vec<32>::Random();
       sac.observe(o, lirf::Vec<8>::Random(), static_cast<float>(rng.normal()), o2, i % 100 == 99);
@@ -28,8 +31,10 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     for (long i = 0; i < updates; ++i) sac.update(rng);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("sac_update threads=%d updates=%ld seconds=%.3f updates_per_s=%.1f\n", threads, updates, s,
-                updates / s);
+    const double gflops = lirf::bench::sac_update_flops<Agent>(double(cfg.batch_size)) * updates / s * 1e-9;
+    std::printf("fma_peak gflops=%.1f width=%d (one core)\n", peak.gflops, peak.width);
+    std::printf("sac_update threads=%d updates=%ld seconds=%.3f updates_per_s=%.1f gflops=%.1f peak_fraction=%.2f\n",
+                threads, updates, s, updates / s, gflops, gflops / peak.gflops);
     return 0;
   });
 }

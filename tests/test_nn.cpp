@@ -249,6 +249,63 @@ TEST_CASE("Mlp layers on the packed-free product paths match a double reference 
   check_against_reference<Narrow>(32);
 }
 
+namespace {
+// C = L B through gemm::product for an 80-row L (blocks of row packets with a rest, on any SIMD
+// width) against a double reference: with B as stored (rs = 1) or transposed (cs = 1), at
+// depths where L spans more than L1 and is packed, and beyond the packing buffer.
+template <class MakeOut>
+void check_product(Eigen::Index depth, Eigen::Index cols, bool transposed_b, MakeOut make_out,
+                   double (*finish)(double sum, double bias, double gate, double before)) {
+  namespace gemm = lirf::gemm;
+  constexpr int rows = 80;
+  const lirf::Matrix l = lirf::Matrix::Random(rows, depth);
+  const lirf::Matrix b = lirf::Matrix::Random(depth, cols);
+  const lirf::Matrix bt = b.transpose();
+  const lirf::Vector bias = lirf::Vector::Random(rows);
+  const lirf::Matrix gate = lirf::Matrix::Random(rows, cols);
+  lirf::Matrix c = lirf::Matrix::Random(rows, cols);
+  const lirf::Matrix before = c;
+  if (transposed_b)
+    gemm::product<rows>(l.data(), rows, depth, bt.data(), cols, 1, cols, make_out(c, bias, gate));
+  else
+    gemm::product<rows>(l.data(), rows, depth, b.data(), 1, depth, cols, make_out(c, bias, gate));
+  const Eigen::MatrixXd sum = l.cast<double>() * b.cast<double>();
+  double worst = 0;
+  for (Eigen::Index j = 0; j < cols; ++j)
+    for (Eigen::Index i = 0; i < rows; ++i)
+      worst = std::max(worst, std::abs(c(i, j) - finish(sum(i, j), bias[i], gate(i, j), before(i, j))));
+  CHECK_MESSAGE(worst < 1e-4 * double(depth), "depth ", depth, " cols ", cols, " transposed ", transposed_b);
+}
+}  // namespace
+
+TEST_CASE("gemm products match a double reference where L is packed and where it is read in place") {
+  if constexpr (lirf::gemm::enabled) {
+    namespace gemm = lirf::gemm;
+    auto bias_relu = [](lirf::Matrix& c, const lirf::Vector& bias, const lirf::Matrix&) {
+      return gemm::BiasOut<true>{c.data(), c.rows(), bias.data()};
+    };
+    auto add = [](lirf::Matrix& c, const lirf::Vector&, const lirf::Matrix&) {
+      return gemm::PlainOut<true>{c.data(), c.rows()};
+    };
+    auto gated = [](lirf::Matrix& c, const lirf::Vector&, const lirf::Matrix& gate) {
+      return gemm::ReluGateOut{c.data(), c.rows(), gate.data()};
+    };
+    auto relu_of = [](double s, double bias, double, double) { return std::max(s + bias, 0.0); };
+    auto plus = [](double s, double, double, double before) { return before + s; };
+    auto gate_of = [](double s, double, double gate, double) { return gate > 0 ? s : 0.0; };
+    // 80 x 40 floats fit L1 (in place); 80 x 120 and 80 x 300 do not (packed); 600 is deeper
+    // than the packing buffer (in place again).
+    for (const Eigen::Index depth : {40, 120, 300, 600}) {
+      check_product(depth, 13, false, bias_relu, relu_of);
+      check_product(depth, 17, true, add, plus);
+      check_product(depth, 6, false, gated, gate_of);
+    }
+  } else {
+    MESSAGE("built without SIMD: gemm kernels are not used");
+    CHECK_FALSE(lirf::gemm::enabled);
+  }
+}
+
 TEST_CASE("Mlp backward on chosen columns and on the input tail matches the full backward") {
   lirf::Rng rng(33);
   Wide net(rng);

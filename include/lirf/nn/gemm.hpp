@@ -28,8 +28,23 @@ inline constexpr bool enabled = width > 1;
 inline constexpr bool enabled = false;
 #endif
 // Register tile: row_packets x tile_cols accumulators, row_packets operands of L, one broadcast.
-inline constexpr int row_packets = EIGEN_ARCH_DEFAULT_NUMBER_OF_REGISTERS >= 32 ? 4 : 2;
-inline constexpr int tile_cols = EIGEN_ARCH_DEFAULT_NUMBER_OF_REGISTERS >= 32 ? 6 : 5;
+// With 16 registers (AVX2, 8 floats; SSE, 4) a 2 x 5 tile keeps 10 FMA chains in flight, what
+// two FMA pipes of latency 5 need; 2 x 6 measured the same and 3 x 4 slower (spills). With 32
+// (AVX-512, 16 floats) a 4 x 6 tile. See benchmarks/README.md, 'Kernels'.
+inline constexpr bool wide_registers = EIGEN_ARCH_DEFAULT_NUMBER_OF_REGISTERS >= 32;
+inline constexpr int row_packets = wide_registers ? 4 : 2;
+inline constexpr int tile_cols = wide_registers ? 6 : 5;
+// A block of L of row_packets packets is copied into contiguous memory (packed) when L spans
+// more than an L1 data cache (32 KiB on the x86 cores we know) and the block is narrow: with 16
+// registers a block's column is one 64-byte line, and in a 128-row layer those lines lie 512
+// bytes apart, where they share 8 of L1's 64 sets and evict each other within one pass over the
+// depth. Packed, the block streams from L1 while the tiles sweep across the columns of B; an L
+// that fits L1 (the 64-unit layers of a small network) gains nothing and is read in place. The
+// copy is a stack buffer of pack_depth columns, so deeper products (batches above 512 in a
+// weight gradient) read L in place, as wide registers always do (their 256-byte columns were
+// measured fast in place). Packing moves data only: every sum is taken in the same order.
+inline constexpr Index pack_above_bytes = 32 * 1024;
+inline constexpr int pack_depth = wide_registers ? 0 : 512;
 
 // What a tile does with its sums. Each output starts from init(row) and ends in store().
 // C = L B + bias, then ReLU if Relu (a layer's forward).
@@ -93,13 +108,30 @@ EIGEN_STRONG_INLINE void tail(Index n, const Scalar* l, Index ldl, Index depth, 
   }
 }
 
+// The tiles of one block of rows, left to right; lb is the block's first row.
+template <int NP, class Out>
+EIGEN_STRONG_INLINE void sweep(const Scalar* lb, Index ldl, Index depth, const Scalar* b, Index rs, Index cs,
+                               Index cols, Index row, const Out& out) {
+  Index c = 0;
+  for (; c + tile_cols <= cols; c += tile_cols)
+    tile<NP, tile_cols>(lb, ldl, depth, b + c * cs, rs, cs, row, c, out);
+  tail<NP, tile_cols - 1>(cols - c, lb, ldl, depth, b + c * cs, rs, cs, row, c, out);
+}
+
 template <int NP, class Out>
 void row_block(const Scalar* l, Index ldl, Index depth, const Scalar* b, Index rs, Index cs,
                Index cols, Index row, const Out& out) {
-  Index c = 0;
-  for (; c + tile_cols <= cols; c += tile_cols)
-    tile<NP, tile_cols>(l + row, ldl, depth, b + c * cs, rs, cs, row, c, out);
-  tail<NP, tile_cols - 1>(cols - c, l + row, ldl, depth, b + c * cs, rs, cs, row, c, out);
+  constexpr int block = NP * width;
+  const Scalar* lb = l + row;
+  if constexpr (pack_depth > 0) {
+    alignas(64) Scalar packed[pack_depth * block];
+    if (ldl != block && depth <= pack_depth && depth * ldl * Index(sizeof(Scalar)) > pack_above_bytes) {
+      for (Index r = 0; r < depth; ++r)
+        for (int p = 0; p < NP; ++p) ei::pstore(packed + r * block + p * width, ei::ploadu<Packet>(lb + r * ldl + p * width));
+      return sweep<NP>(packed, block, depth, b, rs, cs, cols, row, out);
+    }
+  }
+  sweep<NP>(lb, ldl, depth, b, rs, cs, cols, row, out);
 }
 
 // C (Rows x cols) = L (Rows x depth, column stride ldl) * B (depth x cols), through `out`.
