@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <thread>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -335,6 +336,41 @@ TEST_CASE("Mlp backward on chosen columns and on the input tail matches the full
   CHECK(work.in.cols() == 13);
   lirf::Matrix wrong(3, 12);
   CHECK_THROWS_AS(net.backward_columns<3>(x, cache, dy, cols, n, work, wrong), lirf::Error);
+}
+
+TEST_CASE("Mlp backward split into halves of rows gives the plain backward's bits, in any order and on two threads") {
+  // 32, 48 and 16 rows: halves of whole packets at widths 4 and 8, a mix at 16; a 3-unit head
+  // whose weight gradient never splits (it uses the transposed-weight scratch).
+  auto check = [](auto net_tag, std::uint64_t seed) {
+    using Net = typename decltype(net_tag)::type;
+    lirf::Rng rng(seed);
+    const Net net(rng);
+    const lirf::Matrix x = lirf::Matrix::Random(Net::in_dim, 37);
+    const lirf::Matrix dy = lirf::Matrix::Random(Net::out_dim, 37);
+    typename Net::Cache plain_cache, split_cache;
+    net.forward(x, plain_cache);
+    net.forward(x, split_cache);
+    lirf::Vector plain = lirf::Vector::Zero(Net::num_params);
+    lirf::Matrix plain_dx;
+    net.backward(x, plain_cache, dy, &plain, &plain_dx);
+    auto reversed = [](auto&& f0, auto&& f1) { f1(); f0(); };
+    auto threaded = [](auto&& f0, auto&& f1) {
+      std::thread t([&] { f1(); });
+      f0();
+      t.join();
+    };
+    for (int how = 0; how < 2; ++how) {
+      CAPTURE(how);
+      lirf::Vector grad = lirf::Vector::Zero(Net::num_params);
+      lirf::Matrix dx;
+      if (how == 0) net.backward(x, split_cache, dy, &grad, &dx, reversed);
+      else net.backward(x, split_cache, dy, &grad, &dx, threaded);
+      CHECK(grad == plain);
+      CHECK(dx == plain_dx);
+    }
+  };
+  check(std::type_identity<lirf::Mlp<12, 32, 48, 16>>{}, 41);
+  check(std::type_identity<lirf::Mlp<8, 32, 48, 3>>{}, 42);
 }
 
 TEST_CASE("Adam follows the PyTorch formula element by element including the scalar tail") {

@@ -4,6 +4,7 @@
 // vector, [W_0 | b_0 | W_1 | b_1 | ...] with column-major W_l of shape dims[l+1] x dims[l];
 // fixed-size Eigen maps over it give the products their sizes at compile time.
 #include <array>
+#include <type_traits>
 
 #include "lirf/core/error.hpp"
 #include "lirf/nn/gemm.hpp"
@@ -42,6 +43,14 @@ template <int = 0>
 void add_product_t(DynMap dst, const ConstDynMap& l, const ConstDynMap& r) {
   dst.noalias() += l * r.transpose();
 }
+// Runs the two halves of a layer's backward work one after the other. A caller with a second
+// thread (Sac's lanes) passes a runner that does them side by side instead.
+struct InTurn {
+  template <class F0, class F1> void operator()(F0&& f0, F1&& f1) const {
+    f0();
+    f1();
+  }
+};
 }  // namespace mlp_detail
 
 template <int In, int... Sizes>
@@ -101,9 +110,16 @@ class Mlp {
   const Matrix& forward(const Matrix& x, Cache& c) const { return forward_with(params_.data(), x, c); }
 
   void backward(const Matrix& x, Cache& c, const Matrix& dy, Vector* grad, Matrix* dx) const {
+    backward(x, c, dy, grad, dx, mlp_detail::InTurn{});
+  }
+  // The same, with each layer's products split by output rows into two halves that `halves(f0,
+  // f1)` may run side by side (they write disjoint rows). Every sum is taken in the same order
+  // as above, so the numbers do not depend on how the halves are run.
+  template <class Halves>
+  void backward(const Matrix& x, Cache& c, const Matrix& dy, Vector* grad, Matrix* dx, const Halves& halves) const {
     if (grad != nullptr && grad->size() != num_params)
       throw Error("Mlp::backward", "gradient vector size differs from num_params " + to_text(num_params), to_text(grad->size()));
-    backward_with(params_.data(), x, c, dy, grad != nullptr ? grad->data() : nullptr, dx);
+    backward_with(params_.data(), x, c, dy, grad != nullptr ? grad->data() : nullptr, dx, halves);
   }
 
   // The same on parameters held elsewhere (composite networks such as DeepSets keep several
@@ -115,16 +131,16 @@ class Mlp {
   }
   // DxRows < In: *dx receives only the gradient of the last DxRows inputs (e.g. the action
   // part of a critic's input), which skips the rest of the first layer's transposed product.
-  template <int DxRows = In>
+  template <int DxRows = In, class Halves = mlp_detail::InTurn>
     requires(DxRows > 0 && DxRows <= In)
   static void backward_with(const Scalar* params, const Matrix& x, Cache& c, const Matrix& dy,
-                            Scalar* grad, Matrix* dx) {
+                            Scalar* grad, Matrix* dx, const Halves& halves = {}) {
     require_rows(x, "Mlp::backward");
     if (dy.rows() != out_dim || dy.cols() != x.cols() || c.out[num_layers - 1].cols() != x.cols())
       throw Error("Mlp::backward", "dy must be out_dim x batch of the last forward", to_text(dy.rows()) + "x" + to_text(dy.cols()));
     if (dx != nullptr) dx->resize(DxRows, x.cols());
     backward_layer<num_layers - 1, DxRows>(params, x.data(), x.cols(), c, dy.data(), grad,
-                                           dx != nullptr ? dx->data() : nullptr);
+                                           dx != nullptr ? dx->data() : nullptr, halves);
   }
 
   // Backward for just the samples cols[0..n) (each < x.cols()) of the last forward (x, c), as if
@@ -149,7 +165,8 @@ class Mlp {
     gather_cols<out_dim>(dy, cols, n, b, work.dy);
     gather_layers<0>(c, cols, n, b, work);
     reserve(work.dx, DxRows, b);
-    backward_layer<num_layers - 1, DxRows>(params_.data(), work.in.data(), n, work, work.dy.data(), nullptr, work.dx.data());
+    backward_layer<num_layers - 1, DxRows>(params_.data(), work.in.data(), n, work, work.dy.data(), nullptr, work.dx.data(),
+                                           mlp_detail::InTurn{});
     for (Eigen::Index i = 0; i < n; ++i)
       Eigen::Map<Vec<DxRows>>(dx.data() + Eigen::Index(cols[i]) * DxRows) =
           Eigen::Map<const Vec<DxRows>>(work.dx.data() + i * DxRows);
@@ -195,14 +212,69 @@ class Mlp {
 
   // g = dL/dz_l (rows x b), the gradient at the pre-activation of layer l; x is In x b. Raw
   // pointers so that a gathered sub-batch can use the front of larger buffers.
-  template <int l, int DxRows>
+  template <int l, int DxRows, class Halves>
   static void backward_layer(const Scalar* p, const Scalar* x, Eigen::Index b, Cache& c, const Scalar* g,
-                             Scalar* grad, Scalar* dx) {
+                             Scalar* grad, Scalar* dx, const Halves& halves) {
     constexpr int rows = dims[l + 1], depth = dims[l];
     const Scalar* a = l == 0 ? x : c.out[l > 0 ? l - 1 : 0].data();
+    // Split into two halves of rows: the weight gradient (with the bias gradient) when the
+    // layer's rows halve into whole packets, the backpropagated gradient when its depth does.
+    constexpr bool split_grad = gemm::enabled && rows % (2 * gemm::width) == 0;
+    constexpr bool split_delta = l > 0 && gemm::enabled && depth % (2 * gemm::width) == 0;
+    if constexpr (!std::is_same_v<Halves, mlp_detail::InTurn> && (split_grad || split_delta)) {
+      // An unsplit weight gradient first: a narrow layer's uses c.wt[l] as scratch, which
+      // transposed<l> fills next.
+      if constexpr (!split_grad)
+        if (grad != nullptr) layer_gradient<l>(a, b, g, grad, c);
+      Scalar* d = nullptr;
+      const Scalar* wt = nullptr;
+      if constexpr (split_delta) {
+        reserve(c.delta[l - 1], depth, b);
+        d = c.delta[l - 1].data();
+        wt = transposed<l>(p, c);
+      }
+      // Half h of the rows: [h * rows / 2, (h + 1) * rows / 2) of dW and db, the same of depth
+      // for the gated gradient.
+      auto half = [&](int h) {
+        if constexpr (split_grad) {
+          if (grad != nullptr) {
+            constexpr int r2 = rows / 2;
+            const Eigen::Index r0 = Eigen::Index(h) * r2;
+            gemm::product<r2>(g + r0, rows, b, a, depth, 1, depth, gemm::PlainOut<true>{grad + weight_offset(l) + r0, rows});
+            Eigen::Map<Vec<r2>> db(grad + bias_offset(l) + r0);
+            for (Eigen::Index j = 0; j < b; ++j) db += Eigen::Map<const Vec<r2>>(g + j * rows + r0);
+          }
+        }
+        if constexpr (split_delta) {
+          constexpr int d2 = depth / 2;
+          const Eigen::Index d0 = Eigen::Index(h) * d2;
+          gemm::product<d2>(wt + d0, depth, rows, g, 1, rows, b, gemm::ReluGateOut{d + d0, depth, a + d0});
+        }
+      };
+      halves([&] { half(0); }, [&] { half(1); });
+      if constexpr (l > 0) {
+        if constexpr (split_delta) backward_layer<l - 1, DxRows>(p, x, b, c, d, grad, dx, halves);
+        else backward_layer<l - 1, DxRows>(p, x, b, c, backprop<l>(p, a, b, c, g), grad, dx, halves);
+      } else if (dx != nullptr) {
+        input_gradient<DxRows>(p, b, c, g, dx);
+      }
+      return;
+    }
+    if (grad != nullptr) layer_gradient<l>(a, b, g, grad, c);
+    if constexpr (l > 0) {
+      backward_layer<l - 1, DxRows>(p, x, b, c, backprop<l>(p, a, b, c, g), grad, dx, halves);
+    } else if (dx != nullptr) {
+      input_gradient<DxRows>(p, b, c, g, dx);
+    }
+  }
+
+  // dW_l += g a^T and db_l += g 1 (accumulated into grad).
+  template <int l>
+  static void layer_gradient(const Scalar* a, Eigen::Index b, const Scalar* g, Scalar* grad, Cache& c) {
+    constexpr int rows = dims[l + 1], depth = dims[l];
     const Eigen::Map<const Batch<depth>> am(a, depth, b);
     const Eigen::Map<const Batch<rows>> gm(g, rows, b);
-    if (grad != nullptr) {
+    {
       Eigen::Map<Mat<rows, depth>> dw(grad + weight_offset(l));
       if constexpr (gemm::enabled && rows % gemm::width == 0) {
         gemm::product<rows>(g, rows, b, a, depth, 1, depth, gemm::PlainOut<true>{dw.data(), rows});
@@ -227,7 +299,14 @@ class Mlp {
       Eigen::Map<Vec<rows>> db(grad + bias_offset(l));
       for (Eigen::Index j = 0; j < b; ++j) db += Eigen::Map<const Vec<rows>>(g + j * rows);
     }
-    if constexpr (l > 0) {
+  }
+
+  // The gradient at layer l - 1's pre-activation, (W_l^T g) gated by ReLU'(a), into c.delta[l - 1].
+  template <int l>
+  static const Scalar* backprop(const Scalar* p, const Scalar* a, Eigen::Index b, Cache& c, const Scalar* g) {
+    constexpr int rows = dims[l + 1], depth = dims[l];
+    const Eigen::Map<const Batch<rows>> gm(g, rows, b);
+    {
       reserve(c.delta[l - 1], depth, b);
       Scalar* d = c.delta[l - 1].data();
       if constexpr (gemm::enabled && depth % gemm::width == 0) {
@@ -240,8 +319,16 @@ class Mlp {
           Eigen::Map<Batch<depth>>(d, depth, b).noalias() = weight_at<l>(p).transpose() * gm;
         relu_gate(a, d, depth * b);
       }
-      backward_layer<l - 1, DxRows>(p, x, b, c, d, grad, dx);
-    } else if (dx != nullptr) {
+      return d;
+    }
+  }
+
+  // dx = the last DxRows rows of W_0^T g: the gradient of the network's last DxRows inputs.
+  template <int DxRows>
+  static void input_gradient(const Scalar* p, Eigen::Index b, Cache& c, const Scalar* g, Scalar* dx) {
+    constexpr int rows = dims[1];
+    const Eigen::Map<const Batch<rows>> gm(g, rows, b);
+    {
       // The last DxRows columns of W_0 (contiguous, column-major).
       const Scalar* w = p + weight_offset(0) + Eigen::Index(In - DxRows) * rows;
       if constexpr (gemm::enabled && DxRows % gemm::width == 0) {

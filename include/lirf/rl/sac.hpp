@@ -340,7 +340,13 @@ class Sac {
     d_log_prob_.setConstant(alpha * inv_b);
     dist_.backward(d_action_, d_log_prob_, d_head_);
     actor_grad_.setZero();
-    actor_.backward(batch_.obs, actor_cache_, d_head_, &actor_grad_, nullptr);
+    // The actor's backward has no twin to pair with, so with two threads each of its layers is
+    // split by rows between the lanes (the same sums either way).
+    auto halves = [this](auto&& f0, auto&& f1) { both(f0, f1); };
+    if constexpr (requires { actor_.backward(batch_.obs, actor_cache_, d_head_, &actor_grad_, nullptr, halves); })
+      actor_.backward(batch_.obs, actor_cache_, d_head_, &actor_grad_, nullptr, halves);
+    else
+      actor_.backward(batch_.obs, actor_cache_, d_head_, &actor_grad_, nullptr);
     actor_opt_.step(actor_.params(), actor_grad_);
 
     // 5. Targets trail the critics.
