@@ -3,10 +3,27 @@ target_link_libraries(worlds_tour PRIVATE lirf::envs)
 
 # The paper's experiments, each a short program on the protocol (lirf/experiment/): the main
 # job (LIRF on the door), the door-closing control task, block stacking, valve screwing.
-foreach(_exp door_locking door_closing valve_screwing block_stacking)
+set(_lirf_experiments door_locking door_closing valve_screwing block_stacking)
+foreach(_exp ${_lirf_experiments})
   lirf_example(${_exp} ${_exp}.cpp)
   target_link_libraries(${_exp} PRIVATE lirf::envs lirf_build_info)
 endforeach()
+# reproduce: the experiments above as one resumable sweep, and the report on them
+# (docs/reproduce.md). It runs the programs as child processes and needs no Bullet itself;
+# reproduce_mpi is the same program under mpirun, built when CMake finds MPI.
+lirf_example(reproduce reproduce.cpp)
+add_dependencies(reproduce ${_lirf_experiments})
+find_package(MPI COMPONENTS CXX QUIET)
+if(MPI_CXX_FOUND)
+  lirf_example(reproduce_mpi reproduce.cpp)
+  target_compile_definitions(reproduce_mpi PRIVATE LIRF_REPRODUCE_MPI)
+  target_link_libraries(reproduce_mpi PRIVATE MPI::MPI_CXX)
+  add_dependencies(reproduce_mpi ${_lirf_experiments})
+endif()
+if(LIRF_BUILD_TESTS)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/reproduce_tests.cmake)
+endif()
+
 # The blocks with a D that sees hefted weights, for one measurement (docs/results/block_stacking.md);
 # built on request: cmake --build build --target block_stacking_weighed block_stacking_weighed_hefted
 foreach(_variant 1 2)

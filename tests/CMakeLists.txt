@@ -48,6 +48,8 @@ lirf_test(test_irf_refresh test_irf_refresh.cpp)
 lirf_test(test_checkpointing test_checkpointing.cpp)
 lirf_test(test_pipeline test_pipeline.cpp)
 lirf_test(test_experiment test_experiment.cpp)
+lirf_test(test_statistics test_statistics.cpp)
+lirf_test(test_sweep test_sweep.cpp)
 lirf_test(test_reward_learning test_reward_learning.cpp LABELS learning)
 
 # Compile-fail tests: each source in compile_fail/ holds one mistake a user could make; it must

@@ -1,0 +1,203 @@
+#pragma once
+// Running a sweep's cells. A cell runs as a child process: the world's own experiment program
+// (door_locking, ...), found in `bin`, with --threads 1 and the cell's run directory as --out.
+// Child processes rather than calls into the protocol because
+//   - each program is the documented, tested way to make a run directory, with its own per-stage
+//     resume: a killed cell continues from its last checkpoint, a finished one is left alone;
+//   - cells are independent: a crash, a leak or an error in one cannot touch another, and any
+//     backend (a local pool, an MPI rank, a SLURM array task) runs exactly the same command, so
+//     the backends give byte-identical results by construction;
+//   - `reproduce` itself needs no Bullet and compiles in seconds; the four programs are already
+//     built, each with only its own world's templates.
+// A child's stdout and stderr go to CELL/log.partial, renamed to CELL/log.txt when it ends, so a
+// complete log is never half-written; the run's own files are written atomically by the program.
+//
+// cell_state() decides from the run directory alone whether a cell is finished: results.json
+// and times.json present (times.json is written last), and results.json holding every method
+// and ablation lambda the grid asks for. A finished run asked for a further baseline is resumed:
+// its checkpoint already holds stages 1-4, so only the evaluation and baselines run again.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <system_error>
+#include <thread>
+#include <vector>
+
+#include "lirf/core/error.hpp"
+#include "lirf/experiment/grid.hpp"
+#include "lirf/io/json.hpp"
+#include "lirf/io/process.hpp"
+#include "lirf/io/text_file.hpp"
+
+namespace lirf {
+
+enum class CellState { fresh, partial, finished };
+
+inline const char* cell_state_name(CellState s) {
+  return s == CellState::finished ? "finished" : s == CellState::partial ? "partial" : "fresh";
+}
+
+inline CellState cell_state(const SweepGrid& g, const SweepCell& c, const std::filesystem::path& root) {
+  namespace fs = std::filesystem;
+  const fs::path dir = root / c.dir;
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return CellState::fresh;
+  if (!fs::exists(dir / "results.json", ec) || !fs::exists(dir / "times.json", ec)) return CellState::partial;
+  JsonValue j;
+  try {
+    j = parse_json(read_text_file(dir / "results.json"), (dir / "results.json").string());
+  } catch (const Error&) {
+    return CellState::partial;  // unreadable: run it again, the program resumes
+  }
+  for (const std::string& m : g.methods)
+    if (!j["success"][m].is_number()) return CellState::partial;
+  for (double l : g.ablate_lambdas) {
+    bool found = false;
+    for (const JsonValue& row : j["lambda_ablation"].items()) found = found || row["lambda"].number_or(NAN) == l;
+    if (!found) return CellState::partial;
+  }
+  return CellState::finished;
+}
+
+// What became of a cell in this invocation.
+struct CellOutcome {
+  std::size_t index = 0;
+  enum Kind { skipped = 0, ran = 1, failed = 2 } kind = skipped;
+  int exit_code = 0;  // the child's exit status; 128 + N when killed by signal N
+  double seconds = 0;
+};
+
+inline std::filesystem::path cell_program(const std::filesystem::path& bin, const std::string& world) {
+  const std::filesystem::path p = bin / world;
+  if (::access(p.c_str(), X_OK) != 0)
+    throw Error("reproduce", "no experiment program for world " + world + " (build it, or give --bin DIR)", p.string());
+  return p;
+}
+
+
+// Runs `cells` (a share of the grid's) with at most `jobs` children at a time, skipping the
+// finished ones; `report(line)` is told of every start and end. Returns one outcome per cell, in
+// the order given. Failures do not stop the others: the sweep runs what it can and says what
+// failed.
+template <class Report>
+std::vector<CellOutcome> run_cells(const SweepGrid& g, const std::vector<SweepCell>& cells,
+                                   const std::filesystem::path& root, const std::filesystem::path& bin, int jobs,
+                                   Report&& report) {
+  namespace fs = std::filesystem;
+  require(jobs >= 1, "run_cells", "jobs must be at least 1", jobs);
+  struct Running {
+    pid_t pid;
+    std::size_t slot;
+    std::chrono::steady_clock::time_point start;
+  };
+  std::vector<CellOutcome> outcomes(cells.size());
+  std::vector<Running> running;
+  std::size_t next = 0;
+  auto finish = [&](const Running& r, int status) {
+    const SweepCell& c = cells[r.slot];
+    CellOutcome& o = outcomes[r.slot];
+    o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - r.start).count();
+    o.exit_code = lirf::exit_code(status);
+    o.kind = o.exit_code == 0 ? CellOutcome::ran : CellOutcome::failed;
+    std::error_code ec;
+    fs::rename(root / c.dir / "log.partial", root / c.dir / "log.txt", ec);
+    char line[96];
+    std::snprintf(line, sizeof line, "%s after %.0f s", o.exit_code == 0 ? "done" : "FAILED", o.seconds);
+    report("cell " + std::to_string(c.index) + " " + c.dir.string() + ": " + line +
+           (o.exit_code == 0 ? "" : " (exit " + std::to_string(o.exit_code) + "; see log.txt)"));
+  };
+  while (next < cells.size() || !running.empty()) {
+    while (next < cells.size() && static_cast<int>(running.size()) < jobs) {
+      const SweepCell& c = cells[next];
+      outcomes[next].index = c.index;
+      if (cell_state(g, c, root) == CellState::finished) {
+        outcomes[next].kind = CellOutcome::skipped;
+        ++next;
+        continue;
+      }
+      const fs::path program = cell_program(bin, c.world);
+      const CellState before = cell_state(g, c, root);
+      std::error_code ec;
+      fs::create_directories(root / c.dir, ec);
+      if (ec) throw Error("reproduce", "cannot create the cell directory " + (root / c.dir).string(), ec.message());
+      const pid_t pid = spawn_process(program, g.arguments(c, root), root / c.dir / "log.partial");
+      running.push_back({pid, next, std::chrono::steady_clock::now()});
+      report("cell " + std::to_string(c.index) + " " + c.dir.string() + ": started (" + cell_state_name(before) + ")");
+      ++next;
+    }
+    // Poll our own children only: under mpirun the process may have others it must not reap.
+    bool reaped = false;
+    for (std::size_t i = 0; i < running.size();) {
+      int status = 0;
+      const pid_t r = ::waitpid(running[i].pid, &status, WNOHANG);
+      if (r == running[i].pid) {
+        finish(running[i], status);
+        running.erase(running.begin() + static_cast<std::ptrdiff_t>(i));
+        reaped = true;
+      } else {
+        ++i;
+      }
+    }
+    if (!reaped && !running.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return outcomes;
+}
+
+// The cells of `all` that belong to share `rank` of `size` (round robin by index): an MPI rank's
+// part of the grid.
+inline std::vector<SweepCell> share_of(const std::vector<SweepCell>& all, int rank, int size) {
+  require(size >= 1 && rank >= 0 && rank < size, "share_of", "rank must be in [0, size)", rank);
+  std::vector<SweepCell> mine;
+  for (const SweepCell& c : all)
+    if (static_cast<int>(c.index % static_cast<std::size_t>(size)) == rank) mine.push_back(c);
+  return mine;
+}
+
+// The summary every backend ends with, and sweep_times.json (wall-clock times, never in a run's
+// results): outcomes of all cells, by index.
+inline std::string sweep_summary(const std::vector<SweepCell>& cells, const std::vector<CellOutcome>& outcomes,
+                                 double wall_seconds, int workers) {
+  int ran = 0, skipped = 0, failed = 0;
+  double cell_seconds = 0;
+  for (const CellOutcome& o : outcomes) {
+    ran += o.kind == CellOutcome::ran;
+    skipped += o.kind == CellOutcome::skipped;
+    failed += o.kind == CellOutcome::failed;
+    cell_seconds += o.seconds;
+  }
+  std::string s = "sweep: " + std::to_string(cells.size()) + " cells, " + std::to_string(ran) + " run, " +
+                  std::to_string(skipped) + " already finished, " + std::to_string(failed) + " failed";
+  char tail[160];
+  std::snprintf(tail, sizeof tail, "; %.1f s wall on %d workers, %.1f cell-seconds", wall_seconds, workers,
+                cell_seconds);
+  s += tail;
+  for (const CellOutcome& o : outcomes)
+    if (o.kind == CellOutcome::failed)
+      s += "\n  failed: cell " + std::to_string(o.index) + " " + cells[o.index].dir.string() + " (exit " +
+           std::to_string(o.exit_code) + ")";
+  return s;
+}
+
+inline std::string sweep_times_json(const std::vector<SweepCell>& cells, const std::vector<CellOutcome>& outcomes,
+                                    double wall_seconds, int workers) {
+  static constexpr const char* kinds[] = {"skipped", "ran", "failed"};
+  char head[128];
+  std::snprintf(head, sizeof head, "{\n  \"wall_seconds\": %.1f,\n  \"workers\": %d,\n  \"cells\": [", wall_seconds,
+                workers);
+  std::string j = head;
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    char row[96];
+    std::snprintf(row, sizeof row, "\", \"outcome\": \"%s\", \"exit\": %d, \"seconds\": %.1f}",
+                  kinds[outcomes[i].kind], outcomes[i].exit_code, outcomes[i].seconds);
+    j += std::string(i ? "," : "") + "\n    {\"cell\": " + std::to_string(outcomes[i].index) + ", \"dir\": \"" +
+         cells[outcomes[i].index].dir.string() + row;
+  }
+  return j + "\n  ]\n}\n";
+}
+
+}  // namespace lirf
