@@ -84,25 +84,51 @@ std::string hours(double seconds) {
   return b;
 }
 
-// --dry-run: every cell with its state and estimated cost, then the totals per backend size.
-void dry_run(const lirf::SweepGrid& g, const std::vector<lirf::SweepCell>& cells, const fs::path& root, int workers) {
-  double remaining = 0, longest = 0;
+// The estimated wall time of the cells not finished on `workers` workers: whole cells per
+// worker, so never shorter than the longest cell. `rescale` multiplies every cell's budget.
+double estimated_wall(const lirf::SweepGrid& g, const std::vector<lirf::SweepCell>& cells, const fs::path& root,
+                      int workers, double rescale = 1) {
+  double total = 0, longest = 0;
+  for (lirf::SweepCell c : cells) {
+    if (lirf::cell_state(c, root) == lirf::CellState::finished) continue;
+    c.scale *= rescale;
+    const double cost = g.estimated_seconds(c);
+    total += cost;
+    longest = std::max(longest, cost);
+  }
+  return std::max(total / workers, longest);
+}
+
+// --dry-run: every cell with its state and estimated cost, then the totals per backend size,
+// and with --fit-hours the budget scale at which the grid would fit in that time.
+void dry_run(const lirf::SweepGrid& g, const std::vector<lirf::SweepCell>& cells, const fs::path& root, int workers,
+             double fit_hours) {
+  double remaining = 0;
   int left = 0;
   for (const auto& c : cells) {
-    const lirf::CellState s = lirf::cell_state(g, c, root);
+    const lirf::CellState s = lirf::cell_state(c, root);
     const double cost = s == lirf::CellState::finished ? 0 : g.estimated_seconds(c);
     remaining += cost;
-    longest = std::max(longest, cost);
     left += s != lirf::CellState::finished;
     std::printf("%4zu  %-48s %-8s %8.0f s\n", c.index, c.dir.c_str(), lirf::cell_state_name(s), cost);
   }
   std::printf("\n%zu cells, %d to run; estimated %s of one-thread cell time\n", cells.size(), left,
               hours(remaining).c_str());
-  for (int n : {1, 2, workers, 64})
-    if (n >= 1) {
-      // Whole cells per worker: no estimate is shorter than the longest cell.
-      std::printf("  on %3d workers: about %s wall\n", n, hours(std::max(remaining / n, longest)).c_str());
+  std::vector<int> sizes{1, 2, workers, 64};
+  std::sort(sizes.begin(), sizes.end());
+  sizes.erase(std::unique(sizes.begin(), sizes.end()), sizes.end());
+  for (int n : sizes) std::printf("  on %3d workers: about %s wall\n", n, hours(estimated_wall(g, cells, root, n)).c_str());
+  if (fit_hours > 0) {
+    // The estimate grows with the scale: bisect for the largest multiplier that fits.
+    double lo = 0, hi = 1;
+    while (hi < 1e3 && estimated_wall(g, cells, root, workers, hi) <= fit_hours * 3600) hi *= 2;
+    for (int i = 0; i < 50; ++i) {
+      const double mid = (lo + hi) / 2;
+      (estimated_wall(g, cells, root, workers, mid) <= fit_hours * 3600 ? lo : hi) = mid;
     }
+    std::printf("  to fit %.2f h on %d workers: every scale times %.3f (%s)\n", fit_hours, workers, lo,
+                lo > 0 ? "the budgets the estimate allows" : "not even the evaluation fits");
+  }
   std::printf("(estimates from docs/results' timings of the 2-core development machine, one thread per cell)\n");
 }
 
@@ -111,6 +137,7 @@ int reproduce(int argc, char** argv, const World& world, bool& gathered) {
   std::string grid_file, worlds, methods, seeds, scale, lambda, ablate, episodes, cell, report;
   std::string out = "runs", bin;
   bool dry = false, no_plots = false;
+  double fit_hours = 0;
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   int jobs = world.size > 1 ? 1 : cores;
   lirf::CommandLine cli("reproduce", "the paper's experiments as a resumable sweep, and the report on them");
@@ -127,6 +154,8 @@ int reproduce(int argc, char** argv, const World& world, bool& gathered) {
   cli.option("--jobs", jobs, "cells run at a time by this process (default: the cores; 1 per MPI rank)",
              lirf::within(1, 4096));
   cli.flag("--dry-run", dry, "list the cells, their state and estimated cost; run nothing");
+  cli.option("--fit-hours", fit_hours, "with --dry-run: the budget scale at which the grid fits in H hours",
+             lirf::within(0.0, 1e4));
   cli.option("--cell", cell, "run only this cell index, or `slurm`: the one SLURM_ARRAY_TASK_ID names");
   cli.option("--bin", bin, "where the experiment programs are (default: next to reproduce)");
   cli.option("--report", report, "write DIR/report.md, report.csv and plots from DIR's run directories; run nothing");
@@ -152,7 +181,7 @@ int reproduce(int argc, char** argv, const World& world, bool& gathered) {
   const fs::path root = out;
   if (dry) {
     gathered = true;
-    if (world.rank == 0) dry_run(g, cells, root, jobs * world.size);
+    if (world.rank == 0) dry_run(g, cells, root, jobs * world.size, fit_hours);
     return 0;
   }
 

@@ -4,6 +4,7 @@
 // (examples/reproduce_tests.cmake).
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 
@@ -127,20 +128,49 @@ TEST_CASE("sweep: a cell is finished only when results.json holds every method a
   TempDir tmp("sweep_state");
   lirf::SweepGrid g;
   lirf::set_grid_key(g, "worlds", "door_locking");
-  const auto cell = g.cells().at(0);
-  CHECK(lirf::cell_state(g, cell, tmp.path) == lirf::CellState::fresh);
-  fs::create_directories(tmp.path / cell.dir);
-  lirf::write_text_file(tmp.path / cell.dir / "door_locking.ckpt", "x");
-  CHECK(lirf::cell_state(g, cell, tmp.path) == lirf::CellState::partial);
-  fake_run(tmp.path / cell.dir, "door_locking", 1, 0.1, 0.6, 0.9);
-  CHECK(lirf::cell_state(g, cell, tmp.path) == lirf::CellState::finished);
+  auto cell = [&] { return g.cells().at(0); };
+  CHECK(lirf::cell_state(cell(), tmp.path) == lirf::CellState::fresh);
+  fs::create_directories(tmp.path / cell().dir);
+  lirf::write_text_file(tmp.path / cell().dir / "door_locking.ckpt", "x");
+  CHECK(lirf::cell_state(cell(), tmp.path) == lirf::CellState::partial);
+  fake_run(tmp.path / cell().dir, "door_locking", 1, 0.1, 0.6, 0.9);
+  CHECK(lirf::cell_state(cell(), tmp.path) == lirf::CellState::finished);
   lirf::set_grid_key(g, "methods", "lirf,gaifo");  // GAIfO was not run: resume to add it
-  CHECK(lirf::cell_state(g, cell, tmp.path) == lirf::CellState::partial);
+  CHECK(lirf::cell_state(cell(), tmp.path) == lirf::CellState::partial);
   lirf::set_grid_key(g, "methods", "lirf");
   lirf::set_grid_key(g, "ablate-lambda", "100");
-  CHECK(lirf::cell_state(g, cell, tmp.path) == lirf::CellState::finished);
+  CHECK(lirf::cell_state(cell(), tmp.path) == lirf::CellState::finished);
   lirf::set_grid_key(g, "ablate-lambda", "100,1000");
-  CHECK(lirf::cell_state(g, cell, tmp.path) == lirf::CellState::partial);
+  CHECK(lirf::cell_state(cell(), tmp.path) == lirf::CellState::partial);
+  // Resumed, the cell keeps what its directory already has: lambda 100 and the success figures
+  // results.json holds (fake_run wrote no baseline, so none is added).
+  const lirf::SweepCell resumed = lirf::with_existing_columns(cell(), tmp.path);
+  CHECK(resumed.ablate_lambdas == std::vector<double>{100, 1000});
+  CHECK(std::find(resumed.methods.begin(), resumed.methods.end(), "lirf_verify_calibrated") != resumed.methods.end());
+  CHECK(std::find(resumed.methods.begin(), resumed.methods.end(), "gaifo") == resumed.methods.end());
+}
+
+TEST_CASE("sweep grid: a [world] section sets that world's methods and ablation") {
+  lirf::SweepGrid g;
+  lirf::read_grid_text(g, "worlds = door_locking, door_closing\nmethods = vice,lirf,gaifo\n"
+                          "[door_locking]\nablate-lambda = 10,100\n[door_closing]\nmethods = vice,lirf\n", "paper.grid");
+  const auto cells = g.cells();
+  REQUIRE(cells.size() == 2);
+  CHECK(cells[0].methods == std::vector<std::string>{"vice", "lirf", "gaifo"});
+  CHECK(cells[0].ablate_lambdas == std::vector<double>{10, 100});
+  CHECK(cells[1].methods == std::vector<std::string>{"vice", "lirf"});
+  CHECK(cells[1].ablate_lambdas.empty());
+  const auto args = g.arguments(cells[0], "r");
+  CHECK(std::find(args.begin(), args.end(), "10,100") != args.end());
+  lirf::SweepGrid back;
+  lirf::read_grid_text(back, lirf::grid_text(g), "back");
+  CHECK(lirf::grid_text(back) == lirf::grid_text(g));
+  CHECK_THROWS_WITH_AS(lirf::read_grid_text(back, "[door_lock]\n", "f"), doctest::Contains("f:1: a section for an unknown world (got door_lock)"),
+                       lirf::Error);
+  CHECK_THROWS_WITH_AS(lirf::read_grid_text(back, "[door_closing]\nseeds = 1\n", "f"), doctest::Contains("f:2"), lirf::Error);
+  lirf::SweepGrid stray;
+  lirf::read_grid_text(stray, "worlds = door_locking\n[valve_screwing]\nmethods = lirf\n", "f");
+  CHECK_THROWS_WITH_AS(stray.cells(), doctest::Contains("not in worlds (got valve_screwing)"), lirf::Error);
 }
 
 TEST_CASE("sweep json: results.json reads back, and malformed text is an error with its offset") {
@@ -179,7 +209,9 @@ TEST_CASE("sweep report: tables from run directories alone, the paper beside the
   CHECK(contains(md, "| door_locking | LIRF | 0.640 ± 0.053 | 0.600 ± 0.141 |"));
   CHECK(contains(md, "2/3 (incomplete)"));
   CHECK(contains(md, "| block_stacking | LIRF | 0.846 ± 0.027 | **missing** | | | 0/3 |"));
-  CHECK(contains(md, "| valve_screwing | LIRF | 0.820 | **missing** | | | 0/0 |"));
+  CHECK(contains(md, "| valve_screwing | LIRF | 0.820 | **missing** (no run asked for it) | | | 0/0 |"));
+  // GAIfO was not in the grid: marked, and not counted as expected.
+  CHECK(contains(md, "| door_locking | GAIfO | 0.112 ± 0.024 | **missing** (no run asked for it) | | | 0/0 |"));
   CHECK(contains(md, "| door_locking | λ = 100 | 0.540 | 0.300 ± 0.071 |"));
   CHECK(contains(md, "| door_locking | IRF | 0.992 ± 0.006 | 0.950 ± 0.071 |"));
   CHECK(contains(md, "Plots were not asked for"));

@@ -7,9 +7,11 @@
 // resumed to add it (its checkpoint keeps stages 1-4).
 //
 // The grid is given as options (`--worlds door_locking,valve_screwing --seeds 1-5`) or as a file
-// of `key = value` lines with the same keys (`worlds = door_locking`), '#' starting a comment;
-// grid_text() writes the latter back, so that a report can tell which cells are still missing.
-// Every bad item is a lirf::Error naming the key and the item.
+// of `key = value` lines with the same keys (`worlds = door_locking`), '#' starting a comment. In
+// a file, a section `[door_locking]` sets `methods` and `ablate-lambda` for that world alone, so
+// that one grid holds the whole paper (the lambda table is door locking's, the door-closing table
+// has no baselines). grid_text() writes a grid back as such a file, so that a report can tell
+// which cells are still missing. Every bad item is a lirf::Error naming the key and the item.
 //
 // Cell directories: ROOT/<world>/<options>/seed-0001, <options> being "scale-0.25" plus
 // "_lambda-100" and "_episodes-10" when those differ from the program's defaults. Cells are
@@ -21,6 +23,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -60,6 +63,9 @@ struct SweepCell {
   std::optional<double> lambda;
   std::uint64_t seed = 1;
   std::filesystem::path dir;  // relative to the sweep's root
+  // The world's columns: the grid's, or its section's.
+  std::vector<std::string> methods;
+  std::vector<double> ablate_lambdas;
 };
 
 struct SweepGrid {
@@ -70,6 +76,12 @@ struct SweepGrid {
   std::vector<double> lambdas;          // Eq. 2's lambda as an axis; empty: the task's own
   std::vector<double> ablate_lambdas;   // --ablate-lambda in every cell (the lambda table)
   int episodes = 100;
+  // A grid file's [world] sections: that world's methods and ablation, in place of the above.
+  struct WorldSettings {
+    std::optional<std::vector<std::string>> methods;
+    std::optional<std::vector<double>> ablate_lambdas;
+  };
+  std::map<std::string, WorldSettings> per_world;
 
   std::vector<SweepCell> cells() const;
   // The program's flags for `cell`, after its path: --out, --seed, --scale, --threads 1, ...
@@ -155,6 +167,27 @@ inline const SweepMethod* find_sweep_method(std::string_view name) {
   return nullptr;
 }
 
+inline std::vector<std::string> parse_methods(const std::string& value) {
+  std::vector<std::string> out;
+  for (const std::string& m : grid_detail::split_list(value, "methods")) {
+    if (find_sweep_method(m) == nullptr) {
+      std::string known;
+      for (const SweepMethod& k : sweep_methods) known.append(known.empty() ? "" : ", ").append(k.name);
+      throw Error("sweep grid", "unknown method (one of " + known + ")", m);
+    }
+    if (std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);
+  }
+  return out;
+}
+
+// Sets one key of `world`'s section: methods or ablate-lambda.
+inline void set_world_key(SweepGrid& g, const std::string& world, const std::string& key, const std::string& value) {
+  if (find_sweep_world(world) == nullptr) throw Error("sweep grid", "a section for an unknown world", world);
+  if (key == "methods") g.per_world[world].methods = parse_methods(value);
+  else if (key == "ablate-lambda") g.per_world[world].ablate_lambdas = parse_grid_numbers(value, key, 0, 1e12);
+  else throw Error("sweep grid", "a [world] section sets only methods and ablate-lambda", key);
+}
+
 // Sets one key of `g` from its text; the keys of grid files and of the command line alike.
 inline void set_grid_key(SweepGrid& g, const std::string& key, const std::string& value) {
   if (key == "worlds") {
@@ -174,15 +207,7 @@ inline void set_grid_key(SweepGrid& g, const std::string& key, const std::string
       g.worlds.push_back(w);
     }
   } else if (key == "methods") {
-    g.methods.clear();
-    for (const std::string& m : grid_detail::split_list(value, key)) {
-      if (find_sweep_method(m) == nullptr) {
-        std::string known;
-        for (const SweepMethod& k : sweep_methods) known.append(known.empty() ? "" : ", ").append(k.name);
-        throw Error("sweep grid", "unknown method (one of " + known + ")", m);
-      }
-      if (std::find(g.methods.begin(), g.methods.end(), m) == g.methods.end()) g.methods.push_back(m);
-    }
+    g.methods = parse_methods(value);
   } else if (key == "seeds") {
     g.seeds = parse_seed_list(value);
   } else if (key == "scale") {
@@ -204,20 +229,27 @@ inline void set_grid_key(SweepGrid& g, const std::string& key, const std::string
 // `where` names the file in errors, with the line number.
 inline void read_grid_text(SweepGrid& g, const std::string& text, const std::string& where) {
   std::istringstream in(text);
-  std::string line;
+  std::string line, section;
+  auto trim = [](std::string s) {
+    s.erase(0, s.find_first_not_of(" \t\r"));
+    s.erase(s.find_last_not_of(" \t\r") + 1);
+    return s;
+  };
   for (int number = 1; std::getline(in, line); ++number) {
-    line = line.substr(0, line.find('#'));
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::size_t eq = line.find('=');
+    line = trim(line.substr(0, line.find('#')));
+    if (line.empty()) continue;
     const std::string at = where + ":" + std::to_string(number);
+    if (line.front() == '[') {
+      if (line.back() != ']') throw Error(at, "a section is [world]", line);
+      section = trim(line.substr(1, line.size() - 2));
+      if (find_sweep_world(section) == nullptr) throw Error(at, "a section for an unknown world", section);
+      continue;
+    }
+    const std::size_t eq = line.find('=');
     if (eq == std::string::npos) throw Error(at, "expected key = value", line);
-    auto trim = [](std::string s) {
-      s.erase(0, s.find_first_not_of(" \t\r"));
-      s.erase(s.find_last_not_of(" \t\r") + 1);
-      return s;
-    };
     try {
-      set_grid_key(g, trim(line.substr(0, eq)), trim(line.substr(eq + 1)));
+      if (section.empty()) set_grid_key(g, trim(line.substr(0, eq)), trim(line.substr(eq + 1)));
+      else set_world_key(g, section, trim(line.substr(0, eq)), trim(line.substr(eq + 1)));
     } catch (const Error& e) {
       throw Error(at, e.problem(), e.value());
     }
@@ -245,6 +277,11 @@ inline std::string grid_text(const SweepGrid& g) {
   if (!g.lambdas.empty()) t += "lambda = " + join(g.lambdas, num) + "\n";
   if (!g.ablate_lambdas.empty()) t += "ablate-lambda = " + join(g.ablate_lambdas, num) + "\n";
   t += "episodes = " + std::to_string(g.episodes) + "\n";
+  for (const auto& [world, w] : g.per_world) {
+    t += "[" + world + "]\n";
+    if (w.methods) t += "methods = " + join(*w.methods, same) + "\n";
+    if (w.ablate_lambdas) t += "ablate-lambda = " + join(*w.ablate_lambdas, num) + "\n";
+  }
   return t;
 }
 
@@ -258,6 +295,9 @@ inline std::string cell_options_name(double scale, const std::optional<double>& 
 
 inline std::vector<SweepCell> SweepGrid::cells() const {
   if (worlds.empty()) throw Error("sweep grid", "no worlds given (worlds = door_locking,... or --worlds)", "");
+  for (const auto& [world, settings] : per_world)
+    if (std::find(worlds.begin(), worlds.end(), world) == worlds.end())
+      throw Error("sweep grid", "a [world] section for a world not in worlds", world);
   std::vector<std::optional<double>> lambda_axis;
   if (lambdas.empty()) lambda_axis.emplace_back();
   for (double l : lambdas) lambda_axis.emplace_back(l);
@@ -275,6 +315,10 @@ inline std::vector<SweepCell> SweepGrid::cells() const {
           char s[32];
           std::snprintf(s, sizeof s, "seed-%04llu", static_cast<unsigned long long>(seed));
           c.dir = std::filesystem::path(w) / cell_options_name(scale, lambda, episodes) / s;
+          const auto own = per_world.find(w);
+          c.methods = own != per_world.end() && own->second.methods ? *own->second.methods : methods;
+          c.ablate_lambdas =
+              own != per_world.end() && own->second.ablate_lambdas ? *own->second.ablate_lambdas : ablate_lambdas;
           out.push_back(std::move(c));
         }
   return out;
@@ -286,11 +330,11 @@ inline std::vector<std::string> SweepGrid::arguments(const SweepCell& c, const s
                              "--scale",   number_text(c.scale),    "--threads",  "1",
                              "--episodes", std::to_string(episodes)};
   if (c.lambda) a.insert(a.end(), {"--lambda", number_text(*c.lambda)});
-  for (const std::string& m : methods)
+  for (const std::string& m : c.methods)
     if (const SweepMethod* k = find_sweep_method(m); k && !k->flag.empty()) a.emplace_back(k->flag);
-  if (!ablate_lambdas.empty()) {
+  if (!c.ablate_lambdas.empty()) {
     std::string list;
-    for (double l : ablate_lambdas) list.append(list.empty() ? "" : ",").append(number_text(l));
+    for (double l : c.ablate_lambdas) list.append(list.empty() ? "" : ",").append(number_text(l));
     a.insert(a.end(), {"--ablate-lambda", list});
   }
   return a;
@@ -299,9 +343,9 @@ inline std::vector<std::string> SweepGrid::arguments(const SweepCell& c, const s
 inline double SweepGrid::estimated_seconds(const SweepCell& c) const {
   const SweepWorld* w = find_sweep_world(c.world);
   double factor = 1;
-  for (const std::string& m : methods)
+  for (const std::string& m : c.methods)
     if (const SweepMethod* k = find_sweep_method(m)) factor += k->extra_cost;
-  factor += lambda_ablation_cost * static_cast<double>(ablate_lambdas.size());
+  factor += lambda_ablation_cost * static_cast<double>(c.ablate_lambdas.size());
   // Training scales with the budget; the evaluation (about 10 s per 100 episodes and method
   // here) and the setup do not.
   const double evaluation = 10.0 * episodes / 100.0 * (1 + 0.5 * (factor - 1));

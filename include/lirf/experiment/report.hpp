@@ -45,6 +45,7 @@ struct RunRecord {
   std::uint64_t seed = 0;
   std::filesystem::path dir;
   std::optional<JsonValue> results;  // absent: not finished (or unreadable)
+  std::optional<SweepCell> cell;     // the grid's cell, when grid.txt names this run
 };
 
 struct ReportOptions {
@@ -102,7 +103,8 @@ inline std::vector<RunRecord> read_runs(const fs::path& root) {
       r.options = c.dir.parent_path().filename().string();
       r.seed = c.seed;
       r.dir = root / c.dir;
-      found.try_emplace({r.world, r.options, r.seed}, std::move(r));
+      auto [it, added] = found.try_emplace({r.world, r.options, r.seed}, std::move(r));
+      it->second.cell = c;
     }
   }
   std::vector<RunRecord> out;
@@ -114,6 +116,20 @@ inline std::vector<RunRecord> read_runs(const fs::path& root) {
 using Extract = double (*)(const JsonValue&, const std::string& method);
 inline double success_of(const JsonValue& j, const std::string& m) { return j["success"][m].number_or(NAN); }
 inline double irf_accuracy_of(const JsonValue& j, const std::string&) { return j["irf"]["accuracy"].number_or(NAN); }
+// Whether a run was asked for the figure: the grid's cell says so for baselines and ablation
+// lambdas; every run measures the rest, and a run the grid does not name may have anything.
+inline bool asked_for(const RunRecord& run, const std::string& table, const std::string& method) {
+  if (!run.cell) return true;
+  if (table == "lambda") {
+    for (double l : run.cell->ablate_lambdas)
+      if (grid_detail::number_text(l) == method) return true;
+    return false;
+  }
+  const SweepMethod* m = find_sweep_method(method);
+  if (m == nullptr || m->flag.empty()) return true;
+  return std::find(run.cell->methods.begin(), run.cell->methods.end(), method) != run.cell->methods.end();
+}
+
 inline double lambda_lirf_of(const JsonValue& j, const std::string& lambda) {
   for (const JsonValue& row : j["lambda_ablation"].items())
     if (grid_detail::number_text(row["lambda"].number_or(NAN)) == lambda) return row["lirf"].number_or(NAN);
@@ -142,10 +158,9 @@ class Builder {
     Row r{table, options, world, method, label, paper_figure(table, world, method), 0, {}, {}};
     for (const RunRecord& run : runs_) {
       if (run.world != world || run.options != options) continue;
-      ++r.expected;
-      if (!run.results) continue;
-      const double v = extract(*run.results, method);
+      const double v = run.results ? extract(*run.results, method) : NAN;
       if (std::isfinite(v)) r.values.push_back(v);
+      if (std::isfinite(v) || asked_for(run, table, method)) ++r.expected;
     }
     Rng rng(derive_seed(0x5eedULL, table + "/" + options + "/" + world + "/" + method));
     if (!r.values.empty()) r.stats = seed_statistics({r.values}, rng, replicates_);
@@ -180,7 +195,8 @@ inline std::string markdown_table(const std::vector<Row>& rows, const std::strin
     const auto& s = r.stats;
     const std::string seeds = std::to_string(r.values.size()) + "/" + std::to_string(r.expected);
     if (r.values.empty()) {
-      t += "| " + r.world + " | " + r.label + " | " + paper_text(r.paper) + " | **missing** | | | " + seeds + " |\n";
+      t += "| " + r.world + " | " + r.label + " | " + paper_text(r.paper) + " | " +
+           (r.expected > 0 ? "**missing**" : "**missing** (no run asked for it)") + " | | | " + seeds + " |\n";
       continue;
     }
     t += "| " + r.world + " | " + r.label + " | " + paper_text(r.paper) + " | " + fixed(s.mean) +

@@ -15,14 +15,18 @@
 // cell_state() decides from the run directory alone whether a cell is finished: results.json
 // and times.json present (times.json is written last), and results.json holding every method
 // and ablation lambda the grid asks for. A finished run asked for a further baseline is resumed:
-// its checkpoint already holds stages 1-4, so only the evaluation and baselines run again.
+// its checkpoint already holds stages 1-4, so only the evaluation and baselines run again, and
+// with every baseline and lambda it already has (with_existing_columns), so that no column a
+// run directory holds is lost to a grid that did not ask for it.
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <system_error>
 #include <thread>
@@ -42,26 +46,53 @@ inline const char* cell_state_name(CellState s) {
   return s == CellState::finished ? "finished" : s == CellState::partial ? "partial" : "fresh";
 }
 
-inline CellState cell_state(const SweepGrid& g, const SweepCell& c, const std::filesystem::path& root) {
+namespace sweep_detail {
+// A cell's results.json, or nothing if it has none or it cannot be read (the cell then runs
+// again and the program resumes from its checkpoint).
+inline std::optional<JsonValue> read_results(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (!std::filesystem::exists(dir / "results.json", ec)) return std::nullopt;
+  try {
+    return parse_json(read_text_file(dir / "results.json"), (dir / "results.json").string());
+  } catch (const Error&) {
+    return std::nullopt;
+  }
+}
+}  // namespace sweep_detail
+
+inline CellState cell_state(const SweepCell& c, const std::filesystem::path& root) {
   namespace fs = std::filesystem;
   const fs::path dir = root / c.dir;
   std::error_code ec;
   if (!fs::exists(dir, ec)) return CellState::fresh;
-  if (!fs::exists(dir / "results.json", ec) || !fs::exists(dir / "times.json", ec)) return CellState::partial;
-  JsonValue j;
-  try {
-    j = parse_json(read_text_file(dir / "results.json"), (dir / "results.json").string());
-  } catch (const Error&) {
-    return CellState::partial;  // unreadable: run it again, the program resumes
-  }
-  for (const std::string& m : g.methods)
-    if (!j["success"][m].is_number()) return CellState::partial;
-  for (double l : g.ablate_lambdas) {
+  if (!fs::exists(dir / "times.json", ec)) return CellState::partial;
+  const std::optional<JsonValue> j = sweep_detail::read_results(dir);
+  if (!j) return CellState::partial;
+  for (const std::string& m : c.methods)
+    if (!(*j)["success"][m].is_number()) return CellState::partial;
+  for (double l : c.ablate_lambdas) {
     bool found = false;
-    for (const JsonValue& row : j["lambda_ablation"].items()) found = found || row["lambda"].number_or(NAN) == l;
+    for (const JsonValue& row : (*j)["lambda_ablation"].items()) found = found || row["lambda"].number_or(NAN) == l;
     if (!found) return CellState::partial;
   }
   return CellState::finished;
+}
+
+// `c` with the methods and ablation lambdas its run directory already holds added to its own.
+inline SweepCell with_existing_columns(SweepCell c, const std::filesystem::path& root) {
+  const std::optional<JsonValue> j = sweep_detail::read_results(root / c.dir);
+  if (!j) return c;
+  for (const SweepMethod& m : sweep_methods) {
+    const std::string name(m.name);
+    if ((*j)["success"][name].is_number() && std::find(c.methods.begin(), c.methods.end(), name) == c.methods.end())
+      c.methods.push_back(name);
+  }
+  for (const JsonValue& row : (*j)["lambda_ablation"].items()) {
+    const double l = row["lambda"].number_or(NAN);
+    if (std::isfinite(l) && std::find(c.ablate_lambdas.begin(), c.ablate_lambdas.end(), l) == c.ablate_lambdas.end())
+      c.ablate_lambdas.push_back(l);
+  }
+  return c;
 }
 
 // What became of a cell in this invocation.
@@ -115,17 +146,18 @@ std::vector<CellOutcome> run_cells(const SweepGrid& g, const std::vector<SweepCe
     while (next < cells.size() && static_cast<int>(running.size()) < jobs) {
       const SweepCell& c = cells[next];
       outcomes[next].index = c.index;
-      if (cell_state(g, c, root) == CellState::finished) {
+      if (cell_state(c, root) == CellState::finished) {
         outcomes[next].kind = CellOutcome::skipped;
         ++next;
         continue;
       }
       const fs::path program = cell_program(bin, c.world);
-      const CellState before = cell_state(g, c, root);
+      const CellState before = cell_state(c, root);
       std::error_code ec;
       fs::create_directories(root / c.dir, ec);
       if (ec) throw Error("reproduce", "cannot create the cell directory " + (root / c.dir).string(), ec.message());
-      const pid_t pid = spawn_process(program, g.arguments(c, root), root / c.dir / "log.partial");
+      const pid_t pid = spawn_process(program, g.arguments(with_existing_columns(c, root), root),
+                                      root / c.dir / "log.partial");
       running.push_back({pid, next, std::chrono::steady_clock::now()});
       report("cell " + std::to_string(c.index) + " " + c.dir.string() + ": started (" + cell_state_name(before) + ")");
       ++next;
