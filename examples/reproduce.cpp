@@ -189,6 +189,7 @@ int reproduce(int argc, char** argv, const World& world, bool& gathered) {
   for (const std::string& w : g.worlds) lirf::cell_program(programs, w);  // all there before anything starts
   std::vector<lirf::SweepCell> mine;
   if (!cell.empty()) {
+    if (world.size > 1) throw lirf::Error("reproduce", "--cell runs one cell in one process; under mpirun the ranks share the grid", cell);
     std::string index = cell;
     if (cell == "slurm") {
       const char* id = std::getenv("SLURM_ARRAY_TASK_ID");

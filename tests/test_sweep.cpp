@@ -150,6 +150,28 @@ TEST_CASE("sweep: a cell is finished only when results.json holds every method a
   CHECK(std::find(resumed.methods.begin(), resumed.methods.end(), "gaifo") == resumed.methods.end());
 }
 
+TEST_CASE("sweep: a cell another sweep holds is left alone") {
+  TempDir tmp("sweep_lock");
+  lirf::SweepGrid g;
+  lirf::set_grid_key(g, "worlds", "block_stacking");
+  const auto cells = g.cells();
+  fs::create_directories(tmp.path / cells[0].dir);
+  {
+    const lirf::CellLock first(tmp.path / cells[0].dir);
+    REQUIRE(first.held());
+    CHECK_FALSE(lirf::CellLock(tmp.path / cells[0].dir).held());
+    // The sweep does not start the cell: no program is even looked for (the path is bogus).
+    std::vector<std::string> said;
+    const auto out = lirf::run_cells(g, cells, tmp.path, tmp.path / "no-such-bin", 1,
+                                     [&](const std::string& line) { said.push_back(line); });
+    REQUIRE(out.size() == 1);
+    CHECK(out[0].kind == lirf::CellOutcome::busy);
+    REQUIRE(said.size() == 1);
+    CHECK(contains(said[0], "busy, another sweep runs it"));
+  }
+  CHECK(lirf::CellLock(tmp.path / cells[0].dir).held());  // released with its holder
+}
+
 TEST_CASE("sweep grid: a [world] section sets that world's methods and ablation") {
   lirf::SweepGrid g;
   lirf::read_grid_text(g, "worlds = door_locking, door_closing\nmethods = vice,lirf,gaifo\n"

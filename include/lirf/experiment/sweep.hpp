@@ -18,6 +18,8 @@
 // its checkpoint already holds stages 1-4, so only the evaluation and baselines run again, and
 // with every baseline and lambda it already has (with_existing_columns), so that no column a
 // run directory holds is lost to a grid that did not ask for it.
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -30,6 +32,7 @@
 #include <string>
 #include <system_error>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "lirf/core/error.hpp"
@@ -98,9 +101,42 @@ inline SweepCell with_existing_columns(SweepCell c, const std::filesystem::path&
 // What became of a cell in this invocation.
 struct CellOutcome {
   std::size_t index = 0;
-  enum Kind { skipped = 0, ran = 1, failed = 2 } kind = skipped;
+  // busy: another sweep holds the cell (two sweeps on one root, an array task run twice).
+  enum Kind { skipped = 0, ran = 1, failed = 2, busy = 3 } kind = skipped;
   int exit_code = 0;  // the child's exit status; 128 + N when killed by signal N
   double seconds = 0;
+};
+
+// CELL/.lock, held (flock) by the sweep that runs the cell; the kernel releases it when that
+// process ends, however it ends, so a killed sweep leaves no stale lock. Not inherited by the
+// child (O_CLOEXEC).
+class CellLock {
+ public:
+  explicit CellLock(const std::filesystem::path& dir) {
+    fd_ = ::open((dir / ".lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw Error("reproduce", "cannot open the cell's lock file", (dir / ".lock").string());
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      fd_ = -1;
+    }
+  }
+  ~CellLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  CellLock(CellLock&& o) noexcept : fd_(std::exchange(o.fd_, -1)) {}
+  CellLock(const CellLock&) = delete;
+  CellLock& operator=(const CellLock&) = delete;
+  CellLock& operator=(CellLock&& o) noexcept {
+    if (this != &o) {
+      if (fd_ >= 0) ::close(fd_);
+      fd_ = std::exchange(o.fd_, -1);
+    }
+    return *this;
+  }
+  bool held() const { return fd_ >= 0; }
+
+ private:
+  int fd_ = -1;
 };
 
 inline std::filesystem::path cell_program(const std::filesystem::path& bin, const std::string& world) {
@@ -125,6 +161,7 @@ std::vector<CellOutcome> run_cells(const SweepGrid& g, const std::vector<SweepCe
     pid_t pid;
     std::size_t slot;
     std::chrono::steady_clock::time_point start;
+    CellLock lock;
   };
   std::vector<CellOutcome> outcomes(cells.size());
   std::vector<Running> running;
@@ -151,14 +188,26 @@ std::vector<CellOutcome> run_cells(const SweepGrid& g, const std::vector<SweepCe
         ++next;
         continue;
       }
-      const fs::path program = cell_program(bin, c.world);
       const CellState before = cell_state(c, root);
       std::error_code ec;
       fs::create_directories(root / c.dir, ec);
       if (ec) throw Error("reproduce", "cannot create the cell directory " + (root / c.dir).string(), ec.message());
+      CellLock lock(root / c.dir);
+      if (!lock.held()) {
+        outcomes[next].kind = CellOutcome::busy;
+        report("cell " + std::to_string(c.index) + " " + c.dir.string() + ": busy, another sweep runs it; left alone");
+        ++next;
+        continue;
+      }
+      if (cell_state(c, root) == CellState::finished) {  // finished by another sweep meanwhile
+        outcomes[next].kind = CellOutcome::skipped;
+        ++next;
+        continue;
+      }
+      const fs::path program = cell_program(bin, c.world);
       const pid_t pid = spawn_process(program, g.arguments(with_existing_columns(c, root), root),
                                       root / c.dir / "log.partial");
-      running.push_back({pid, next, std::chrono::steady_clock::now()});
+      running.push_back({pid, next, std::chrono::steady_clock::now(), std::move(lock)});
       report("cell " + std::to_string(c.index) + " " + c.dir.string() + ": started (" + cell_state_name(before) + ")");
       ++next;
     }
@@ -194,16 +243,18 @@ inline std::vector<SweepCell> share_of(const std::vector<SweepCell>& all, int ra
 // results): outcomes of all cells, by index.
 inline std::string sweep_summary(const std::vector<SweepCell>& cells, const std::vector<CellOutcome>& outcomes,
                                  double wall_seconds, int workers) {
-  int ran = 0, skipped = 0, failed = 0;
+  int ran = 0, skipped = 0, failed = 0, busy = 0;
   double cell_seconds = 0;
   for (const CellOutcome& o : outcomes) {
     ran += o.kind == CellOutcome::ran;
     skipped += o.kind == CellOutcome::skipped;
     failed += o.kind == CellOutcome::failed;
+    busy += o.kind == CellOutcome::busy;
     cell_seconds += o.seconds;
   }
   std::string s = "sweep: " + std::to_string(cells.size()) + " cells, " + std::to_string(ran) + " run, " +
                   std::to_string(skipped) + " already finished, " + std::to_string(failed) + " failed";
+  if (busy > 0) s += ", " + std::to_string(busy) + " busy in another sweep";
   char tail[160];
   std::snprintf(tail, sizeof tail, "; %.1f s wall on %d workers, %.1f cell-seconds", wall_seconds, workers,
                 cell_seconds);
@@ -217,7 +268,7 @@ inline std::string sweep_summary(const std::vector<SweepCell>& cells, const std:
 
 inline std::string sweep_times_json(const std::vector<SweepCell>& cells, const std::vector<CellOutcome>& outcomes,
                                     double wall_seconds, int workers) {
-  static constexpr const char* kinds[] = {"skipped", "ran", "failed"};
+  static constexpr const char* kinds[] = {"skipped", "ran", "failed", "busy"};
   char head[128];
   std::snprintf(head, sizeof head, "{\n  \"wall_seconds\": %.1f,\n  \"workers\": %d,\n  \"cells\": [", wall_seconds,
                 workers);
