@@ -49,6 +49,9 @@ case $mode in
     same_as_reference "$root"
     ;;
   mpi)
+    # Containers often forbid the cross-process memory copy Open MPI's shared-memory transport
+    # tries first; the ranks exchange a few bytes, so it is not needed.
+    export OMPI_MCA_btl_vader_single_copy_mechanism=none
     root=$work/mpi
     rm -rf "$root"
     timed "$4" --allow-run-as-root --oversubscribe -np 2 "$bin/reproduce_mpi" "${grid[@]}" --out "$root" > "$work/mpi.log"
