@@ -335,6 +335,76 @@ class Plotter {
 
   fs::path dir_, gnuplot_;
 };
+
+// A stage's curves over seeds as a band: each seed's episode returns averaged in `bins` equal
+// spans of the longest seed's steps, then mean ± std over the seeds, span by span.
+inline std::string binned_band(const std::vector<std::vector<std::pair<double, long>>>& seeds, int bins = 40) {
+  long span = 1;
+  for (const auto& s : seeds)
+    for (const auto& [ret, step] : s) span = std::max(span, step);
+  std::vector<std::vector<std::pair<double, double>>> binned;
+  for (const auto& s : seeds) {
+    std::map<int, std::pair<double, int>> acc;  // bin -> (sum of returns, episodes)
+    for (const auto& [ret, step] : s) {
+      const int bin = std::min(bins - 1, static_cast<int>(static_cast<double>(step) / static_cast<double>(span) * bins));
+      acc[bin].first += ret;
+      ++acc[bin].second;
+    }
+    std::vector<std::pair<double, double>> series;
+    for (const auto& [bin, sum] : acc)
+      series.emplace_back((bin + 0.5) * static_cast<double>(span) / bins, sum.first / sum.second);
+    binned.push_back(std::move(series));
+  }
+  return band_rows(binned);
+}
+
+// The "k = 1, 2, ..." series of a results.json list (success_by_budget).
+inline std::vector<std::pair<double, double>> budget_series(const JsonValue& list) {
+  std::vector<std::pair<double, double>> s;
+  for (std::size_t k = 0; k < list.items().size(); ++k) s.emplace_back(k + 1.0, list.items()[k].number_or(NAN));
+  return s;
+}
+
+// The plots of one option group, per world, and their section of report.md.
+inline std::string group_plots(const std::vector<RunRecord>& runs, const std::string& g, Plotter plot, int& drawn) {
+  std::set<std::string> worlds;
+  for (const RunRecord& r : runs)
+    if (r.options == g && r.results) worlds.insert(r.world);
+  std::string figures;
+  for (const std::string& w : worlds) {
+    std::vector<std::vector<std::pair<double, double>>> half, calibrated;
+    std::map<int, std::vector<std::vector<std::pair<double, long>>>> curves;  // stage -> per seed
+    for (const RunRecord& r : runs) {
+      if (r.options != g || r.world != w || !r.results) continue;
+      half.push_back(budget_series((*r.results)["verify"]["success_by_budget"]));
+      calibrated.push_back(budget_series((*r.results)["verify_calibrated"]["success_by_budget"]));
+      for (auto& [stage, rows] : read_curves(r.dir / "curves.csv")) curves[stage].push_back(std::move(rows));
+    }
+    std::vector<std::string> files{plot.budget(w + "_verify_budget", w + " (" + g + "): success against the verify budget",
+                                               band_rows(half), band_rows(calibrated))};
+    std::vector<std::pair<std::string, std::string>> stage_panels, irf_panel;
+    for (const auto& [stage, seeds] : curves)
+      (stage == 3 ? irf_panel : stage_panels)
+          .emplace_back(stage_title(stage) + " (" + std::to_string(seeds.size()) + " seeds)", binned_band(seeds));
+    if (!stage_panels.empty())
+      files.push_back(plot.bands(w + "_curves", "training step", "episode return (the learner's reward)", stage_panels));
+    if (!irf_panel.empty())
+      files.push_back(plot.bands(w + "_irf_training", "training step", "IRF episode return (Eq. 1; 0 is certain and right)",
+                                 irf_panel));
+    figures += "#### " + w + "\n\n";
+    for (const std::string& f : files)
+      if (!f.empty()) {
+        figures += "![" + f + "](" + (fs::path("plots") / g / f).string() + ")\n";
+        ++drawn;
+      }
+    figures += "\n";
+  }
+  return "### Plots\n\nSuccess against the verify budget (Fig. 6), learning curves per stage, and the IRF's "
+         "training return: curves.csv records each training episode's return, not a classification accuracy, so "
+         "the IRF's accuracy is shown at the end of training only (Table 2) and its return (Eq. 1, the summed "
+         "log-probability D gives the true label) during training. Bands are mean ± std over seeds.\n\n" +
+         figures;
+}
 }  // namespace report_detail
 
 // Writes report.md, report.csv and (gnuplot permitting) plots/; returns a line saying what it
@@ -400,65 +470,7 @@ inline std::string write_sweep_report(const ReportOptions& o) {
     md += "\n### Door closing (fully observed)\n\n" + markdown_table(tc, "method") + "\n";
     for (const auto* rows : {&t1, &agg, &t2, &tl, &tc}) csv += csv_rows(*rows);
 
-    if (!gnuplot) continue;
-    const fs::path dir = out / "plots" / g;
-    Plotter plot(dir, *gnuplot);
-    std::set<std::string> worlds;
-    for (const RunRecord& r : runs)
-      if (r.options == g && r.results) worlds.insert(r.world);
-    std::string figures;
-    for (const std::string& w : worlds) {
-      std::vector<std::vector<std::pair<double, double>>> half, calibrated;
-      std::map<int, std::vector<std::vector<std::pair<double, long>>>> curves;  // stage -> per seed
-      for (const RunRecord& r : runs) {
-        if (r.options != g || r.world != w || !r.results) continue;
-        auto series = [](const JsonValue& list) {
-          std::vector<std::pair<double, double>> s;
-          for (std::size_t k = 0; k < list.items().size(); ++k) s.emplace_back(k + 1.0, list.items()[k].number_or(NAN));
-          return s;
-        };
-        half.push_back(series((*r.results)["verify"]["success_by_budget"]));
-        calibrated.push_back(series((*r.results)["verify_calibrated"]["success_by_budget"]));
-        for (auto& [stage, rows] : read_curves(r.dir / "curves.csv")) curves[stage].push_back(std::move(rows));
-      }
-      const std::string f6 = plot.budget(w + "_verify_budget", w + " (" + g + "): success against the verify budget",
-                                         band_rows(half), band_rows(calibrated));
-      std::vector<std::pair<std::string, std::string>> stage_panels, irf_panel;
-      for (const auto& [stage, seeds] : curves) {
-        long span = 1;
-        for (const auto& s : seeds)
-          for (const auto& [ret, step] : s) span = std::max(span, step);
-        const int bins = 40;
-        std::vector<std::vector<std::pair<double, double>>> binned;
-        for (const auto& s : seeds) {
-          std::map<int, std::pair<double, int>> acc;
-          for (const auto& [ret, step] : s) {
-            const int bin = std::min(bins - 1, static_cast<int>(static_cast<double>(step) / static_cast<double>(span) * bins));
-            acc[bin].first += ret;
-            ++acc[bin].second;
-          }
-          std::vector<std::pair<double, double>> series;
-          for (const auto& [bin, sum] : acc) series.emplace_back((bin + 0.5) * static_cast<double>(span) / bins, sum.first / sum.second);
-          binned.push_back(std::move(series));
-        }
-        (stage == 3 ? irf_panel : stage_panels).emplace_back(stage_title(stage) + " (" + std::to_string(seeds.size()) + " seeds)", band_rows(binned));
-      }
-      const std::string fc = stage_panels.empty() ? "" : plot.bands(w + "_curves", "training step", "episode return (the learner's reward)", stage_panels);
-      const std::string fi = irf_panel.empty() ? "" : plot.bands(w + "_irf_training", "training step",
-                                                                 "IRF episode return (Eq. 1; 0 is certain and right)", irf_panel);
-      figures += "#### " + w + "\n\n";
-      for (const std::string& f : {f6, fc, fi})
-        if (!f.empty()) {
-          figures += "![" + f + "](" + (fs::path("plots") / g / f).string() + ")\n";
-          ++plots_drawn;
-        }
-      figures += "\n";
-    }
-    md += "### Plots\n\nSuccess against the verify budget (Fig. 6), learning curves per stage, and the IRF's "
-          "training return: curves.csv records each training episode's return, not a classification accuracy, so "
-          "the IRF's accuracy is shown at the end of training only (Table 2) and its return (Eq. 1, the summed "
-          "log-probability D gives the true label) during training. Bands are mean ± std over seeds.\n\n" +
-          figures;
+    if (gnuplot) md += group_plots(runs, g, Plotter(out / "plots" / g, *gnuplot), plots_drawn);
   }
   if (groups.empty()) md += "No run directories were found.\n";
   write_text_file(out / "report.md", md);
