@@ -4,6 +4,7 @@
 #   sweep_test.sh reference  BIN WORK          the grid with --jobs 1: the reference run directories
 #   sweep_test.sh jobs       BIN WORK N        the grid with --jobs N: the same bytes as the reference
 #   sweep_test.sh mpi        BIN WORK MPIEXEC  reproduce_mpi under mpirun -np 2: the same bytes
+#   sweep_test.sh slurm      BIN WORK          an array task (--cell slurm, SLURM_ARRAY_TASK_ID=2)
 #   sweep_test.sh kill       BIN WORK          SIGKILL to the sweep's process group while a cell is
 #                                              part-way, then the same command again: the same bytes
 # Each prints its wall time; a failure says which file differs.
@@ -87,6 +88,20 @@ case $mode in
     grep -q "resumed from" "$root/block_stacking/scale-0.02_episodes-2/seed-0002/log.txt" ||
       { echo "cell 1 started over instead of resuming from its checkpoint"; exit 1; }
     same_as_reference "$root"
+    ;;
+  slurm)
+    # An array task: the cell SLURM_ARRAY_TASK_ID names, and only that one.
+    root=$work/slurm
+    rm -rf "$root"
+    export SLURM_ARRAY_TASK_ID=2
+    timed "$bin/reproduce" "${grid[@]}" --cell slurm --out "$root" | tee "$work/slurm.log"
+    grep -q "^sweep: 1 of 4 cells, 1 run" "$work/slurm.log" || { echo "not one cell of four"; exit 1; }
+    [ "$(find "$root" -name results.json | wc -l)" -eq 1 ] || { echo "more than the one cell ran"; exit 1; }
+    for f in results.json results.md curves.csv; do
+      cmp "$ref/block_stacking/scale-0.02_episodes-2/seed-0003/$f" "$root/block_stacking/scale-0.02_episodes-2/seed-0003/$f" ||
+        { echo "cell 2's $f differs from the reference"; exit 1; }
+    done
+    echo "cell 2 alone, the same bytes as the reference"
     ;;
   *) echo "unknown mode $mode"; exit 2 ;;
 esac

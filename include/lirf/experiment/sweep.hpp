@@ -252,7 +252,10 @@ inline std::string sweep_summary(const std::vector<SweepCell>& cells, const std:
     busy += o.kind == CellOutcome::busy;
     cell_seconds += o.seconds;
   }
-  std::string s = "sweep: " + std::to_string(cells.size()) + " cells, " + std::to_string(ran) + " run, " +
+  // A SLURM task runs one cell of the grid: "1 of 20 cells".
+  const std::string share =
+      outcomes.size() == cells.size() ? "" : std::to_string(outcomes.size()) + " of ";
+  std::string s = "sweep: " + share + std::to_string(cells.size()) + " cells, " + std::to_string(ran) + " run, " +
                   std::to_string(skipped) + " already finished, " + std::to_string(failed) + " failed";
   if (busy > 0) s += ", " + std::to_string(busy) + " busy in another sweep";
   char tail[160];
