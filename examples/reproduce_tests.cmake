@@ -20,10 +20,11 @@ endif()
 set_tests_properties(${_sweep_tests} PROPERTIES LABELS sweep FIXTURES_REQUIRED sweep_reference RESOURCE_LOCK sweep)
 set_tests_properties(reproduce_sweep_reference PROPERTIES RESOURCE_LOCK sweep)
 
-# The report from the reference's run directories.
+# The report from the reference's run directories: block stacking's three plots (the verify
+# budget, the curves, the IRF's training) where gnuplot is installed.
 add_test(NAME reproduce_report_from_run_directories COMMAND reproduce --report ${_sweep_work}/reference)
 set_tests_properties(reproduce_report_from_run_directories PROPERTIES LABELS sweep FIXTURES_REQUIRED sweep_reference
-  PASS_REGULAR_EXPRESSION "^report: .*report.md and report.csv from 4 of 4 runs")
+  PASS_REGULAR_EXPRESSION "^report: .*report.md and report.csv from 4 of 4 runs(, 3 plots|, no gnuplot: no plots)\n")
 
 # The command line: a dry run lists the cells with their cost; bad grids name the item.
 add_test(NAME reproduce_dry_run_lists_cells
