@@ -10,7 +10,9 @@ set_tests_properties(reproduce_sweep_reference PROPERTIES LABELS sweep FIXTURES_
 add_test(NAME reproduce_sweep_jobs_2_matches COMMAND bash ${_sweep_script} jobs ${_sweep_bin} ${_sweep_work} 2)
 add_test(NAME reproduce_sweep_kill_and_resume COMMAND bash ${_sweep_script} kill ${_sweep_bin} ${_sweep_work})
 add_test(NAME reproduce_sweep_slurm_task_runs_its_cell COMMAND bash ${_sweep_script} slurm ${_sweep_bin} ${_sweep_work})
-set(_sweep_tests reproduce_sweep_jobs_2_matches reproduce_sweep_kill_and_resume reproduce_sweep_slurm_task_runs_its_cell)
+add_test(NAME reproduce_sweep_adds_a_baseline_later COMMAND bash ${_sweep_script} add_method ${_sweep_bin} ${_sweep_work})
+set(_sweep_tests reproduce_sweep_jobs_2_matches reproduce_sweep_kill_and_resume reproduce_sweep_slurm_task_runs_its_cell
+                 reproduce_sweep_adds_a_baseline_later)
 if(TARGET reproduce_mpi)
   add_test(NAME reproduce_sweep_mpi_matches
     COMMAND bash ${_sweep_script} mpi ${_sweep_bin} ${_sweep_work} ${MPIEXEC_EXECUTABLE})

@@ -5,6 +5,7 @@
 #   sweep_test.sh jobs       BIN WORK N        the grid with --jobs N: the same bytes as the reference
 #   sweep_test.sh mpi        BIN WORK MPIEXEC  reproduce_mpi under mpirun -np 2: the same bytes
 #   sweep_test.sh slurm      BIN WORK          an array task (--cell slurm, SLURM_ARRAY_TASK_ID=2)
+#   sweep_test.sh add_method BIN WORK          a baseline added to a finished sweep: the same bytes
 #   sweep_test.sh kill       BIN WORK          SIGKILL to the sweep's process group while a cell is
 #                                              part-way, then the same command again: the same bytes
 # Each prints its wall time; a failure says which file differs.
@@ -102,6 +103,27 @@ case $mode in
         { echo "cell 2's $f differs from the reference"; exit 1; }
     done
     echo "cell 2 alone, the same bytes as the reference"
+    ;;
+  add_method)
+    # A baseline added to a finished sweep: the cells resume (stages 1-4 from their checkpoints)
+    # and end with the same bytes as a sweep that asked for it from the start. Then a grid that
+    # does not name the baseline but adds a lambda keeps the baseline's column.
+    two=(--worlds block_stacking --seeds 1-2 --scale 0.02 --episodes 2 --jobs 2)
+    later=$work/added_later from_start=$work/from_start
+    rm -rf "$later" "$from_start"
+    "$bin/reproduce" "${two[@]}" --out "$later" > /dev/null
+    timed "$bin/reproduce" "${two[@]}" --methods vice,lirf,lirf_verify,gt_state --out "$later" | tee "$work/added.log"
+    [ "$(grep -c 'started (partial)' "$work/added.log")" -eq 2 ] || { echo "the finished cells were not resumed"; exit 1; }
+    "$bin/reproduce" "${two[@]}" --methods vice,lirf,lirf_verify,gt_state --out "$from_start" > /dev/null
+    for f in $(cd "$from_start" && find . -name results.json -o -name results.md -o -name curves.csv | sort); do
+      cmp "$from_start/$f" "$later/$f" || { echo "a baseline added later differs: $f"; exit 1; }
+    done
+    "$bin/reproduce" "${two[@]}" --ablate-lambda 100 --out "$later" > /dev/null
+    for f in $(find "$later" -name results.json); do
+      grep -q '"gt_state": null' "$f" && { echo "the gt_state column was lost: $f"; exit 1; }
+      grep -q '"lambda": 100' "$f" || { echo "no lambda 100 row: $f"; exit 1; }
+    done
+    echo "a baseline added later: the same bytes; a later grid kept its column"
     ;;
   *) echo "unknown mode $mode"; exit 2 ;;
 esac
