@@ -38,6 +38,7 @@ target_link_libraries(lirf INTERFACE Eigen3::Eigen)
 target_include_directories(lirf INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+include(lirfThree)  # three.js for the replay pages, if installed
 
 # ---- lirf::envs: the bundled Bullet worlds --------------------------------------------------
 if(LIRF_WITH_BULLET)

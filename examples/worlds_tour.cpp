@@ -2,7 +2,9 @@
 // (the paper's "Manual IRF") is run on a positive and a negative example that look alike, and
 // the scripted expert solves the task from a reset. Every run is written as CSV; where gnuplot
 // is installed, one PNG per world shows the variable the probe reveals (door opening, tower
-// height, valve turn) for both examples: the paper's Figure 5 as a plot.
+// height, valve turn) for both examples: the paper's Figure 5 as a plot. Each probe run on an
+// example is also a replay page (lirf/viz/replay_html.hpp): DIR/replays/WORLD_positive.html and
+// WORLD_negative.html, self-contained, to open in any browser.
 // Ground-truth accessors are used freely here: this is evaluation, not learning.
 //   worlds_tour [--out DIR] [--seed N]   (--help lists them)
 #include <algorithm>
@@ -22,6 +24,8 @@
 #include "lirf/envs/bullet/valve.hpp"
 #include "lirf/io/cli.hpp"
 #include "lirf/io/csv.hpp"
+#include "lirf/viz/recording.hpp"
+#include "lirf/viz/replay_html.hpp"
 
 namespace fs = std::filesystem;
 using lirf::Rng;
@@ -50,6 +54,29 @@ struct Figure {
   std::vector<Curve> curves;
   std::string settings = "set key top left";  // gnuplot lines for this figure only
 };
+
+// ---- replay pages ----------------------------------------------------------------------------
+
+// Runs `probe_run()` on world `w` with a recorder attached and writes the recording as the page
+// DIR/replays/STEM_positive.html or _negative.html. No classifier here, so no D curve; the
+// example's ground truth is what it was built to be.
+template <class World, class ProbeRun>
+auto recorded(const fs::path& out, const std::string& stem, bool positive, const std::string& what,
+              World& w, ProbeRun probe_run) {
+  lirf::viz::Recorder recorder;
+  w.attach(&recorder);
+  const auto run = probe_run();
+  w.attach(nullptr);
+  lirf::ReplayAnnotations a;
+  a.title = recorder.recording().world + ": the scripted probe on a " + (positive ? "positive" : "negative") +
+            " example";
+  a.description = what;
+  a.ground_truth = positive;
+  const fs::path page = out / "replays" / (stem + (positive ? "_positive.html" : "_negative.html"));
+  lirf::write_replay_html(page, recorder.recording(), a);
+  std::printf("  replay %s\n", page.string().c_str());
+  return run;
+}
 
 // ---- door ------------------------------------------------------------------------------------
 
@@ -136,8 +163,11 @@ Figure tour_door(const fs::path& out, std::uint64_t seed) {
   const auto unlocked = DoorLock::make_state(frame, 0, 100 / deg, hand, 0, 0, false);
   DoorLock w;
   const fs::path pos = out / "door_probe_locked.csv", neg = out / "door_probe_unlocked.csv";
-  const auto p = door_probe(w, locked, seed, pos);
-  const auto n = door_probe(w, unlocked, seed, neg);
+  const auto p = recorded(out, "door", true, "A closed door, latch at 10 deg: locked.", w,
+                          [&] { return door_probe(w, locked, seed, pos); });
+  const auto n = recorded(out, "door", false,
+                          "A closed door, latch at 100 deg: not locked, and the cross knob looks the same.", w,
+                          [&] { return door_probe(w, unlocked, seed, neg); });
   std::printf("  positive: closed, latch 10 deg, locked    -> widest opening %5.1f deg; %s\n",
               p.widest_deg, p.locked_after ? "still locked" : "unlocked");
   std::printf("  negative: closed, latch 100 deg, unlocked -> widest opening %5.1f deg (at %.2f s)\n",
@@ -214,8 +244,10 @@ Figure tour_blocks(const fs::path& out, std::uint64_t seed) {
     return w.sample_tower(rng, heavy_level);
   };
   const fs::path pos = out / "blocks_probe_heavy_bottom.csv", neg = out / "blocks_probe_heavy_top.csv";
-  const auto p = blocks_probe(w, tower(seed, 0), seed, pos);
-  const auto n = blocks_probe(w, tower(seed, 2), seed, neg);
+  const auto p = recorded(out, "blocks", true, "A tower with the heavy block at the bottom.", w,
+                          [&] { return blocks_probe(w, tower(seed, 0), seed, pos); });
+  const auto n = recorded(out, "blocks", false, "A tower with the heavy block on top: it looks the same.", w,
+                          [&] { return blocks_probe(w, tower(seed, 2), seed, neg); });
   std::printf("  positive: heavy at the bottom -> tower height %.3f -> %.3f m, %s\n",
               p.height_before, p.height_after, p.standing_after ? "standing" : "toppled");
   std::printf("  negative: heavy on top        -> tower height %.3f -> %.3f m, %s\n",
@@ -309,8 +341,10 @@ Figure tour_valve(const fs::path& out, std::uint64_t seed) {
   loose.valve_angle = 0;
   loose.engaged = false;
   const fs::path pos = out / "valve_probe_tight.csv", neg = out / "valve_probe_loose.csv";
-  const auto p = valve_probe(w, tight, seed, pos);
-  const auto n = valve_probe(w, loose, seed, neg);
+  const auto p = recorded(out, "valve", true, "A tightened valve (turned 180 deg, the motor holds it).", w,
+                          [&] { return valve_probe(w, tight, seed, pos); });
+  const auto n = recorded(out, "valve", false, "A loose valve at 0 deg: it looks like the tight one.", w,
+                          [&] { return valve_probe(w, loose, seed, neg); });
   std::printf("  positive: tightened (180 deg, motor engaged) -> turned %+6.1f deg, %s\n",
               p.turn_deg, p.engaged_after ? "still tight" : "loosened");
   std::printf("  negative: loose (0 deg)                      -> turned %+6.1f deg\n", n.turn_deg);
@@ -410,7 +444,7 @@ int main(int argc, char** argv) {
     figures.push_back(tour_blocks(out, seed));
     figures.push_back(tour_valve(out, seed));
     plot(out, figures);
-    std::printf("CSV files in %s\n", out.string().c_str());
+    std::printf("CSV files in %s, replay pages in %s\n", out.string().c_str(), (out / "replays").string().c_str());
     return 0;
   });
 }

@@ -49,6 +49,7 @@
 #include "lirf/core/error.hpp"
 #include "lirf/core/random.hpp"
 #include "lirf/experiment/results.hpp"
+#include "lirf/experiment/replays.hpp"
 #include "lirf/io/csv.hpp"
 #include "lirf/io/progress.hpp"
 #include "lirf/io/text_file.hpp"
@@ -426,9 +427,15 @@ ExperimentResults run_experiment(const ExperimentOptions& opt) {
     r.lambda_ablation.push_back(row);
   }
 
+  // Replay pages, last: new episodes on streams of their own, so no figure above changes.
+  std::string replays;
+  if (writes && done >= Stage::lirf)
+    replays = write_experiment_replays<World>(opt.out, lirf.initial_task_policy(), lirf.task_policy(),
+                                              lirf.probe_policy(), lirf.classifier(), at_half, opt.seed);
+
   r.total_seconds = seconds_since(t0);
   if (writes) {
-    write_text_file(opt.out / "results.md", results_markdown(r));
+    write_text_file(opt.out / "results.md", results_markdown(r) + replays);
     write_text_file(opt.out / "results.json", results_json(r));
     char times[160];
     std::snprintf(times, sizeof times, "{\"train_seconds\": %.1f, \"total_seconds\": %.1f}\n", r.train_seconds,

@@ -27,6 +27,9 @@
 #include <memory>
 #include <numbers>
 #include <optional>
+#include <span>
+#include <string>
+#include <vector>
 
 #include "lirf/core/action.hpp"
 #include "lirf/core/concepts.hpp"
@@ -35,7 +38,9 @@
 #include "lirf/core/types.hpp"
 #include "lirf/envs/bullet/blocks/state.hpp"
 #include "lirf/envs/bullet/primitives.hpp"
+#include "lirf/envs/bullet/replay.hpp"
 #include "lirf/envs/bullet/world.hpp"
+#include "lirf/viz/recording.hpp"
 
 namespace lirf::envs {
 
@@ -83,9 +88,13 @@ class WeightedBlocks {
     explicit Probe(WeightedBlocks& world) : world_(&world) {}
     // The poker holds no state between pokes: there is no robot to move back, and the blocks
     // stay as they are.
-    Observation reset(Rng&) { return world_->frame(); }
+    Observation reset(Rng&) {
+      world_->record(viz::Recorder::Event::probe_reset);
+      return world_->frame();
+    }
     Step<Observation> step(const Action& a) {
       Step<Observation> s = world_->poke(a);
+      world_->record(viz::Recorder::Event::step);
       s.observation = world_->frame();
       return s;
     }
@@ -122,6 +131,7 @@ class WeightedBlocks {
       s.blocks[b] = upright(x, y, half, rng.uniform(-std::numbers::pi / 4, std::numbers::pi / 4));
     }
     build(s);
+    record(viz::Recorder::Event::reset);
     return observe();
   }
 
@@ -140,6 +150,7 @@ class WeightedBlocks {
       build(s);
       settle();
     }
+    record(viz::Recorder::Event::step);
     return {observe(), reward(), false};
   }
 
@@ -357,6 +368,44 @@ class WeightedBlocks {
   // Physics steps simulated since construction (for benchmarks).
   long long physics_steps() const { return physics_steps_; }
 
+  // ---- replay recording (lirf/viz/recording.hpp) ----------------------------------------------
+  // The parts drawn: the tray's floor and walls, then the heavy block (drawn marked: the robot
+  // sees three identical cubes) and the two light ones.
+  std::vector<viz::BodyShape> replay_shapes() const {
+    const std::array<double, 3> wall{0.55, 0.55, 0.58};
+    const double w = tray + 0.02;
+    std::vector<viz::BodyShape> parts{viz::box("tray floor", {w, w, 0.005}, {0.86, 0.86, 0.83}),
+                                      viz::box("wall +x", {0.01, w, 0.02}, wall),
+                                      viz::box("wall -x", {0.01, w, 0.02}, wall),
+                                      viz::box("wall +y", {w, 0.01, 0.02}, wall),
+                                      viz::box("wall -y", {w, 0.01, 0.02}, wall)};
+    parts.push_back(viz::marked(viz::box("heavy block (1.0 kg)", {half, half, half}, {0.85, 0.2, 0.15}),
+                                "drawn red for you: the three blocks look the same to the robot; a block's weight "
+                                "shows only in the task observation, once the task robot has picked it"));
+    for (int k = 1; k <= 2; ++k)
+      parts.push_back(viz::box("light block " + std::to_string(k) + " (0.1 kg)", {half, half, half}, {0.95, 0.8, 0.3}));
+    return parts;
+  }
+  void replay_poses(std::span<viz::Pose> out) const {
+    const btMatrix3x3 identity = btMatrix3x3::getIdentity();
+    const btScalar w = btScalar(tray + 0.01);
+    out[0] = bullet::to_pose(btTransform(identity, btVector3(0, 0, btScalar(-0.005))));
+    // Drawn lower than the colliding walls (0.2 m tall), so that the camera sees over them.
+    out[1] = bullet::to_pose(btTransform(identity, btVector3(w, 0, btScalar(0.02))));
+    out[2] = bullet::to_pose(btTransform(identity, btVector3(-w, 0, btScalar(0.02))));
+    out[3] = bullet::to_pose(btTransform(identity, btVector3(0, w, btScalar(0.02))));
+    out[4] = bullet::to_pose(btTransform(identity, btVector3(0, -w, btScalar(0.02))));
+    // The heavy block first, whichever it is: the parts' colours hold for every episode.
+    out[5] = bullet::to_pose(bullet::to_transform(state_.blocks[state_.heavy]));
+    for (int b = 0, k = 6; b < num_blocks; ++b)
+      if (b != state_.heavy) out[k++] = bullet::to_pose(bullet::to_transform(state_.blocks[b]));
+  }
+  // Records every later step into `r` (nullptr: none); the world's name and parts first.
+  void attach(viz::Recorder* r) {
+    recorder_ = r;
+    if (r) r->describe("WeightedBlocks", replay_shapes());
+  }
+
  private:
   // The poke primitive: a horizontal impulse, at `height`, on the first block the poker meets
   // when it travels along `direction` towards the middle of the blocks at that height.
@@ -440,7 +489,12 @@ class WeightedBlocks {
 
   std::unique_ptr<Shapes> shapes_ = std::make_unique<Shapes>();  // outlives world_'s bodies
   bullet::World world_{physics_config()};
+  void record(viz::Recorder::Event e) const {
+    if (recorder_) [[unlikely]] recorder_->record(e, *this);
+  }
+
   Physics physics_;
+  viz::Recorder* recorder_ = nullptr;  // not owned
   State state_;  // the whole instance as of the last build or settle
   long long physics_steps_ = 0;
 };

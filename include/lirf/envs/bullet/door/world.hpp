@@ -32,7 +32,9 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "lirf/core/action.hpp"
 #include "lirf/core/concepts.hpp"
@@ -40,7 +42,9 @@
 #include "lirf/core/random.hpp"
 #include "lirf/core/types.hpp"
 #include "lirf/envs/bullet/door/state.hpp"
+#include "lirf/envs/bullet/replay.hpp"
 #include "lirf/envs/bullet/world.hpp"
+#include "lirf/viz/recording.hpp"
 
 namespace lirf::envs {
 
@@ -126,11 +130,13 @@ class Door : public DoorSpec {
     explicit Probe(Door& world) : world_(&world) {}
     Observation reset(Rng& rng) {
       world_->reset_robot(rng);
+      world_->record(viz::Recorder::Event::probe_reset);
       return observe();
     }
     // The IRF's reward comes from the classifier, not from the world: reward 0.
     Step<Observation> step(const Action& a) {
       world_->drive(checked(a, probe_step_where));
+      world_->record(viz::Recorder::Event::step);
       return {observe(), 0, false};
     }
     // Entries 15-16 (the cross's sin 4θ, cos 4θ) read 0: the probe's job is to find out by
@@ -163,11 +169,14 @@ class Door : public DoorSpec {
     const double phi = rng.uniform(open_lo, open_hi);
     const double theta = rng.uniform(latch_lo, latch_hi);
     const btVector3 hand = jittered_start(rng);
-    return restore(make_state(frame, phi, theta, hand, 0, 0, false));
+    restore(make_state(frame, phi, theta, hand, 0, 0, false));
+    record(viz::Recorder::Event::reset);
+    return observe();
   }
 
   Step<Observation> step(const Action& a) {
     drive(checked(a, step_where));
+    record(viz::Recorder::Event::step);
     return {observe(), success() ? Scalar(1) : Scalar(0), false};
   }
 
@@ -183,7 +192,9 @@ class Door : public DoorSpec {
     s.grasp = DoorGrasp::none;
     s.grasp_pivot = {};
     s.grip = 0;
-    return restore(s);
+    restore(s);
+    record(viz::Recorder::Event::resume);
+    return observe();
   }
 
   Observation observe() const { return observe_with(physics_.knob->getCenterOfMassPosition()); }
@@ -252,6 +263,47 @@ class Door : public DoorSpec {
   void load_handle(const Vec<3>& force) {
     for (int i = 0; i < 3; ++i) require_finite(force[i], name, "handle load");
     handle_load_ = {btScalar(force[0]), btScalar(force[1]), btScalar(force[2])};
+  }
+
+  // ---- replay recording (lirf/viz/recording.hpp) ----------------------------------------------
+  // The parts drawn: the frame's posts, a floor, the leaf with its pull handle, the cross knob,
+  // the latch bolt behind the leaf (marked: no observation shows it) and the hand.
+  std::vector<viz::BodyShape> replay_shapes() const {
+    const std::array<double, 3> post{0.45, 0.45, 0.48}, wood{0.72, 0.52, 0.32}, brass{0.9, 0.7, 0.15};
+    const double h = leaf_half[2];
+    return {viz::box("frame, hinge side", {0.02, 0.02, h}, post),
+            viz::box("frame, latch side", {0.02, 0.02, h}, post),
+            viz::box("floor", {0.5, 0.45, 0.01}, {0.86, 0.86, 0.83}),
+            viz::box("door leaf", {leaf_half[0], leaf_half[1], h}, wood),
+            viz::box("pull handle", {0.01, 0.025, 0.03}, {0.25, 0.25, 0.28}),
+            viz::box("knob (cross, one arm)", {0.04, 0.008, 0.008}, brass),
+            viz::box("knob (cross, other arm)", {0.008, 0.008, 0.04}, brass),
+            viz::marked(viz::box("latch bolt", {0.045, 0.008, 0.012}, {0.85, 0.15, 0.15}),
+                        "behind the leaf, seen by no observation: the door is locked when it is closed and "
+                        "the bolt points at the latch side within 40 degrees"),
+            viz::sphere("hand", hand_radius, {0.2, 0.45, 0.9})};
+  }
+  void replay_poses(std::span<viz::Pose> out) const {
+    const btTransform identity = btTransform::getIdentity();
+    const btVector3 hinge = hinge_point(bullet::to_vector(frame_));
+    const btTransform& leaf = physics_.leaf->getCenterOfMassTransform();
+    const btTransform& knob = physics_.knob->getCenterOfMassTransform();
+    const btVector3 floor(0, btScalar(-0.2), hinge.z() - leaf_half[2] - btScalar(0.03));
+    out[0] = bullet::to_pose(physics_.frame->getCenterOfMassTransform());
+    out[1] = bullet::to_pose(btTransform(identity.getBasis(), hinge + btVector3(2 * leaf_half[0] + btScalar(0.025), 0, 0)));
+    out[2] = bullet::to_pose(btTransform(identity.getBasis(), floor));
+    out[3] = bullet::to_pose(leaf);
+    out[4] = bullet::to_pose(leaf * btTransform(identity.getBasis(),
+                                                btVector3(handle_offset[0], -leaf_half[1] - btScalar(0.025), handle_offset[2])));
+    out[5] = out[6] = bullet::to_pose(knob);
+    // The knob's local y is the leaf's normal: the bolt sits behind the leaf, along the knob's x.
+    out[7] = bullet::to_pose(knob * btTransform(identity.getBasis(), btVector3(btScalar(0.045), btScalar(0.088), 0)));
+    out[8] = bullet::to_pose(physics_.hand->getCenterOfMassTransform());
+  }
+  // Records every later step into `r` (nullptr: none); the world's name and parts first.
+  void attach(viz::Recorder* r) {
+    recorder_ = r;
+    if (r) r->describe(name, replay_shapes());
   }
 
   // ---- ground truth, for experts, tests and evaluation only --------------------------------
@@ -586,9 +638,14 @@ class Door : public DoorSpec {
     restore(s);
   }
 
+  void record(viz::Recorder::Event e) const {
+    if (recorder_) [[unlikely]] recorder_->record(e, *this);
+  }
+
   std::unique_ptr<Shapes> shapes_ = std::make_unique<Shapes>();  // outlives world_'s bodies
   bullet::World world_{physics_config()};
   Physics physics_;
+  viz::Recorder* recorder_ = nullptr;  // not owned
   std::array<btScalar, 3> frame_{};
   std::array<btScalar, 3> handle_load_{};
   DoorGrasp grasp_ = DoorGrasp::none;

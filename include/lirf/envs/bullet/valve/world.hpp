@@ -30,14 +30,19 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <span>
+#include <string>
+#include <vector>
 
 #include "lirf/core/action.hpp"
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
 #include "lirf/core/random.hpp"
 #include "lirf/core/types.hpp"
+#include "lirf/envs/bullet/replay.hpp"
 #include "lirf/envs/bullet/valve/state.hpp"
 #include "lirf/envs/bullet/world.hpp"
+#include "lirf/viz/recording.hpp"
 
 namespace lirf::envs {
 
@@ -84,7 +89,11 @@ class ScrewValve {
 
     explicit Probe(ScrewValve& world) : world_(&world) {}
     // Moves only the claw back to its rest pose; the valve keeps its angle, speed and lock.
-    Observation reset(Rng&) { return world_->restore(claw_at_rest(world_->state())); }
+    Observation reset(Rng&) {
+      world_->restore(claw_at_rest(world_->state()));
+      world_->record(viz::Recorder::Event::probe_reset);
+      return observe();
+    }
     Step<Observation> step(const Action& a) { return world_->step(a, "ScrewValve::Probe::step"); }
     Observation observe() const { return world_->observe(); }
     ScrewValve& world() const { return *world_; }
@@ -98,6 +107,7 @@ class ScrewValve {
   // The claw at rest, the valve loose at 0 +- 0.2 rad.
   Observation reset(Rng& rng) {
     build(rest_state(rng.uniform(-start_range, start_range)));
+    record(viz::Recorder::Event::reset);
     return observe();
   }
 
@@ -106,7 +116,11 @@ class ScrewValve {
   // A task episode from the world as it is (lirf::resume: LIRF+Verify's re-perform): the claw
   // starts from its rest pose, as after reset() and as the probe does; the valve keeps its
   // angle, speed and lock.
-  Observation resume(Rng&) { return restore(claw_at_rest(state())); }
+  Observation resume(Rng&) {
+    restore(claw_at_rest(state()));
+    record(viz::Recorder::Event::resume);
+    return observe();
+  }
 
   static State claw_at_rest(State s) {
     for (int j = 0; j < num_joints; ++j) {
@@ -174,7 +188,52 @@ class ScrewValve {
   // Physics steps simulated since construction (for benchmarks).
   long long physics_steps() const { return physics_steps_; }
 
+  // ---- replay recording (lirf/viz/recording.hpp) ----------------------------------------------
+  // The parts drawn: the mounting plate, the motor housing and a table, per finger its three links, the
+  // valve's two crossed bars, and a mark on one prong (for the viewer: the observation sees the
+  // valve only modulo a quarter turn).
+  std::vector<viz::BodyShape> replay_shapes() const {
+    std::vector<viz::BodyShape> parts{
+        viz::cylinder("mounting plate", mount_radius + 0.03, 0.006, {0.35, 0.35, 0.38}),
+        viz::cylinder("motor housing", 0.03, 0.01, {0.3, 0.3, 0.32}),
+        viz::box("table", {0.2, 0.2, 0.005}, {0.86, 0.86, 0.83}),
+        viz::box("valve, bar 1", {prong_length, prong_half_width, prong_half_height}, {0.9, 0.45, 0.1}),
+        viz::box("valve, bar 2", {prong_half_width, prong_length, prong_half_height}, {0.9, 0.45, 0.1}),
+        viz::marked(viz::sphere("start mark", 0.012, {0.15, 0.75, 0.3}),
+                    "on one prong, for you: the robot sees the valve only modulo 90 degrees, so a tight valve "
+                    "(turned 180 degrees) looks like an untouched one")};
+    for (int f = 0; f < num_fingers; ++f) {
+      const std::string finger = "finger " + std::to_string(f) + ", ";
+      parts.push_back(viz::sphere(finger + "bracket", finger_radius, {0.2, 0.2, 0.22}));
+      parts.push_back(viz::capsule(finger + "proximal", finger_radius * 1.2, proximal / 2, {0.25, 0.45, 0.85}));
+      parts.push_back(viz::capsule(finger + "distal", finger_radius, (distal - finger_radius) / 2, {0.2, 0.6, 0.95}));
+    }
+    return parts;
+  }
+  void replay_poses(std::span<viz::Pose> out) const {
+    const btMatrix3x3 identity = btMatrix3x3::getIdentity();
+    out[0] = bullet::to_pose(btTransform(identity, btVector3(0, 0, btScalar(mount_height + 0.006))));
+    out[1] = bullet::to_pose(btTransform(identity, btVector3(0, 0, btScalar(0.01))));
+    out[2] = bullet::to_pose(btTransform(identity, btVector3(0, 0, btScalar(-0.005))));
+    const btTransform& valve = physics_.valve->getLink(0).m_collider->getWorldTransform();
+    out[3] = out[4] = bullet::to_pose(valve);
+    out[5] = bullet::to_pose(valve * btTransform(identity, btVector3(btScalar(prong_length - 0.01), 0,
+                                                                     btScalar(prong_half_height + 0.008))));
+    for (int f = 0; f < num_fingers; ++f)
+      for (int k = 0; k < 3; ++k)
+        out[6 + 3 * f + k] = bullet::to_pose(physics_.finger[f]->getLink(k).m_collider->getWorldTransform());
+  }
+  // Records every later step into `r` (nullptr: none); the world's name and parts first.
+  void attach(viz::Recorder* r) {
+    recorder_ = r;
+    if (r) r->describe("ScrewValve", replay_shapes());
+  }
+
  private:
+  void record(viz::Recorder::Event e) const {
+    if (recorder_) [[unlikely]] recorder_->record(e, *this);
+  }
+
   static State rest_state(double valve_angle) {
     State s;
     for (int j = 0; j < num_joints; ++j) s.joint_position[j] = btScalar(home[j % 3]);
@@ -203,6 +262,7 @@ class ScrewValve {
     }
     state_.valve_angle = p.valve->getJointPos(0);
     state_.valve_velocity = p.valve->getJointVel(0);
+    record(viz::Recorder::Event::step);
     return {observe(), success() ? Scalar(1) : Scalar(0), false};
   }
 
@@ -384,6 +444,7 @@ class ScrewValve {
   std::unique_ptr<Shapes> shapes_ = std::make_unique<Shapes>();  // outlives world_'s bodies
   bullet::World world_{physics_config()};
   Physics physics_;
+  viz::Recorder* recorder_ = nullptr;  // not owned
   State state_;  // the whole instance as of the last build or control step
   long long physics_steps_ = 0;
 };
