@@ -1,5 +1,8 @@
 lirf_example(worlds_tour worlds_tour.cpp)
 target_link_libraries(worlds_tour PRIVATE lirf::envs)
+if(LIRF_BUILD_TESTS)
+  include(${PROJECT_SOURCE_DIR}/tests/browser/browser.cmake)  # its replay pages in headless Chromium
+endif()
 
 # The paper's experiments, each a short program on the protocol (lirf/experiment/): the main
 # job (LIRF on the door), the door-closing control task, block stacking, valve screwing.
