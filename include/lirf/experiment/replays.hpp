@@ -82,7 +82,7 @@ std::string write_method_pages(const std::filesystem::path& out, const std::stri
     md += " [" + outcome + "](replays/" + file + ")";
   }
   for (int k = 0; k < 2; ++k)
-    if (!shown[k]) md += std::string(" no ") + (k ? "success" : "failure") + " in " + std::to_string(tries) + " episodes";
+    if (!shown[k]) md += std::string("; no ") + (k ? "success" : "failure") + " in " + std::to_string(tries) + " episodes";
   return md + "\n";
 }
 }  // namespace replay_detail

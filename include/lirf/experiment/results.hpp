@@ -108,7 +108,11 @@ inline std::string budget_row(const char* name, const VerifyEvaluation& ev) {
   if (ev.success_by_budget.empty()) return {};
   std::string row = std::string("| ") + name + ", at most k iterations, k = 1…" +
                     std::to_string(ev.success_by_budget.size()) + " |";
-  for (double s : ev.success_by_budget) row += " " + fixed(s, 2);
+  // Appended in two steps: GCC 12 warns falsely (-Wrestrict) on " " + a temporary string here.
+  for (double s : ev.success_by_budget) {
+    row += ' ';
+    row += fixed(s, 2);
+  }
   return row + " |\n";
 }
 }  // namespace results_detail

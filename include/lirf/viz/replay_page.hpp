@@ -99,9 +99,10 @@ function segmentAt(f) {
   for (let i = 0; i < data.segments.length; ++i) if (data.segments[i].first <= f) k = i;
   return data.segments[k];
 }
+const hasTask = data.segments.some((s) => s.kind === 'task');
 function phaseName(s) {
   if (!s) return '';
-  if (s.kind === 'probe') return 'probe (verifying attempt ' + s.attempt + ')';
+  if (s.kind === 'probe') return hasTask ? 'probe (verifying attempt ' + s.attempt + ')' : 'probe';
   return s.attempt === 1 ? 'task policy' : 're-perform ' + (s.attempt - 1);
 }
 
@@ -325,8 +326,13 @@ function drawPlot(u) {
     const end = i + 1 < data.segments.length ? data.segments[i + 1].first : frames;
     pctx.fillStyle = s.kind === 'probe' ? '#fdebd3' : s.attempt === 1 ? '#e3eefc' : '#ece4fb';
     pctx.fillRect(x(s.first), top, Math.max(1, x(Math.max(s.first, end - 1)) - x(s.first)), h - top - bottom);
+    // The longest label that fits the band: many re-performs make narrow bands.
+    const labels = s.kind === 'probe' ? ['probe', 'p'] : s.attempt === 1 ? ['task', 't'] :
+      ['re-perform ' + (s.attempt - 1), 'r' + (s.attempt - 1)];
+    const room = x(Math.max(s.first, end - 1)) - x(s.first) - 3;
+    const label = labels.find((l) => pctx.measureText(l).width <= room);
     pctx.fillStyle = '#555';
-    pctx.fillText(s.kind === 'probe' ? 'probe' : s.attempt === 1 ? 'task' : 're-perform ' + (s.attempt - 1), x(s.first) + 2, top - 4);
+    if (label) pctx.fillText(label, x(s.first) + 2, top - 4);
   });
   pctx.strokeStyle = '#999';
   pctx.beginPath(); pctx.moveTo(left, top); pctx.lineTo(left, h - bottom); pctx.lineTo(w - right, h - bottom); pctx.stroke();
@@ -350,10 +356,15 @@ function drawPlot(u) {
   }
   pctx.fillStyle = '#777';
   pctx.fillText('threshold ' + data.threshold, w - right - 80, y(data.threshold) - 4);
+  let labelled = -Infinity;  // where the last verdict's label ended: labels never overlap
   for (const v of data.verdicts) {
     pctx.fillStyle = v.claimed ? '#2a8a3a' : '#b8322a';
     pctx.beginPath(); pctx.arc(x(v.frame), y(v.d_star), 5, 0, 2 * Math.PI); pctx.fill();
-    pctx.fillText('D* ' + v.d_star.toFixed(2), Math.min(x(v.frame) + 6, w - 60), y(v.d_star) - 6);
+    const text = 'D* ' + v.d_star.toFixed(2), at = Math.min(x(v.frame) + 6, w - 60);
+    if (at > labelled) {
+      pctx.fillText(text, at, y(v.d_star) - 6);
+      labelled = at + pctx.measureText(text).width + 4;
+    }
   }
   pctx.strokeStyle = '#000';
   pctx.beginPath(); pctx.moveTo(x(u), top); pctx.lineTo(x(u), h - bottom); pctx.stroke();
@@ -363,7 +374,8 @@ function drawPlot(u) {
 const slider = $('slider'), playButton = $('play');
 slider.max = String(frames - 1);
 let u = 0, playing = true, last = null;
-const rate = 8;  // frames per second
+// Frames per second: a short episode (the blocks' few primitives) still takes a few seconds.
+const rate = Math.max(2, Math.min(12, frames / 6));
 if (params.has('t')) {
   const t = Math.max(0, Math.min(1, parseFloat(params.get('t')) || 0));
   u = Math.round(t * (frames - 1));
