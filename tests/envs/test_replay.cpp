@@ -87,6 +87,25 @@ TEST_CASE("a recorder sees the task policy, the probe and the re-perform as segm
   CHECK(r.frames[3].poses.back().origin[0] > r.frames[0].poses.back().origin[0]);
 }
 
+TEST_CASE("the blocks' re-perform is a task segment of its own, though nothing is handed back") {
+  envs::WeightedBlocks w;
+  viz::Recorder recorder;
+  w.attach(&recorder);
+  Rng rng(7);
+  w.reset(rng);
+  w.step(constant_action<envs::WeightedBlocks>(0.1));
+  auto probe = w.probe();
+  probe.reset(rng);
+  probe.step(constant_action<envs::WeightedBlocks::Probe>(0.2));
+  const auto before = w.observe();
+  CHECK((lirf::resume(w, rng).array() == before.array()).all());
+  w.step(constant_action<envs::WeightedBlocks>(-0.1));
+  const viz::Recording& r = recorder.recording();
+  REQUIRE(r.segments.size() == 3);
+  CHECK((r.segments[2].kind == viz::SegmentKind::task && r.segments[2].attempt == 2 && r.segments[2].first_frame == 4));
+  CHECK(r.frames.size() == 6);
+}
+
 TEST_CASE("Verify's first perform resumes the world it was just reset to: one task segment") {
   envs::ScrewValve w;
   viz::Recorder recorder;

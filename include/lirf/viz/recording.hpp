@@ -9,7 +9,8 @@
 //   void replay_poses(std::span<viz::Pose> out) const;    // now: where each of those is
 //   void attach(viz::Recorder* r);                        // nullptr detaches
 // and calls its recorder, if one is attached, at the end of reset(), resume() (LIRF+Verify's
-// re-perform), its probe view's reset() and every step. Whatever policy drives the world (the
+// re-perform; a world with nothing to hand back defines one that only records, or the
+// re-perform's steps would count as the probe's), its probe view's reset() and every step. Whatever policy drives the world (the
 // task policy, a probe, Verify's perform-verify loop, any wrapper around the world) is recorded
 // the same way, and a world with no recorder attached pays one pointer test per control step.
 //

@@ -134,19 +134,23 @@ function apply(m, p) {
 }
 
 // ---- the camera: an orbit around the moving parts ---------------------------------------------
-function radiusOf(s) {
-  const z = s.size;
-  if (s.kind === 'box') return Math.hypot(z[0], z[1], z[2]);
+// How far part i reaches from its centre along world axis k, at pose p.
+function reach(s, p, i, k) {
+  const z = s.size, row = p.slice(12 * i + 3 * k, 12 * i + 3 * k + 3).map(Math.abs);
+  if (s.kind === 'box') return row[0] * z[0] + row[1] * z[1] + row[2] * z[2];
   if (s.kind === 'sphere') return z[0];
-  return z[0] + z[1];
+  return z[0] + row[2] * z[1];
 }
 const moving = shapes.map((s, i) => poses.some((p) => poses[0].slice(12 * i, 12 * i + 12).some((v, k) => v !== p[12 * i + k])));
 const framed = moving.some((x) => x) ? moving : shapes.map(() => true);
 const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
 for (const p of poses) for (let i = 0; i < shapes.length; ++i) {
   if (!framed[i]) continue;
-  const r = radiusOf(shapes[i]);
-  for (let k = 0; k < 3; ++k) { lo[k] = Math.min(lo[k], p[12 * i + 9 + k] - r); hi[k] = Math.max(hi[k], p[12 * i + 9 + k] + r); }
+  for (let k = 0; k < 3; ++k) {
+    const r = reach(shapes[i], p, i, k);
+    lo[k] = Math.min(lo[k], p[12 * i + 9 + k] - r);
+    hi[k] = Math.max(hi[k], p[12 * i + 9 + k] + r);
+  }
 }
 const target = [0, 1, 2].map((k) => (lo[k] + hi[k]) / 2);
 const extent = Math.max(0.12, Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) / 2);

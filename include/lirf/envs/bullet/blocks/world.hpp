@@ -135,6 +135,14 @@ class WeightedBlocks {
     return observe();
   }
 
+  // A task episode from the world as it is (lirf::resume: LIRF+Verify's re-perform): the blocks
+  // stay where the probe left them and there is no robot to bring back, so nothing changes; it
+  // is here so that a replay recorder sees the re-perform begin.
+  Observation resume(Rng&) {
+    record(viz::Recorder::Event::resume);
+    return observe();
+  }
+
   // Pick-and-place: take the topmost block near the pick point, put it down at the place point
   // on whatever is highest there (a block or the table), release, let the world settle.
   Step<Observation> step(const Action& action) {
