@@ -26,6 +26,17 @@ typename World::Action constant_action(double v) {
   return a;
 }
 
+// Reset, `task_steps` steps of a constant action, then a probe reset and `probe_steps` probe
+// steps whose action alternates in sign.
+template <class World>
+void task_then_probe(World& w, Rng& rng, int task_steps, int probe_steps, double probe_action) {
+  w.reset(rng);
+  for (int t = 0; t < task_steps; ++t) w.step(constant_action<World>(0.2));
+  auto probe = w.probe();
+  probe.reset(rng);
+  for (int t = 0; t < probe_steps; ++t) probe.step(constant_action<ProbeOf<World>>(t % 2 ? -probe_action : probe_action));
+}
+
 // The same episode with and without a recorder: every observation the same, bit for bit.
 template <class World>
 void recording_changes_nothing() {
@@ -60,11 +71,7 @@ TEST_CASE("a recorder sees the task policy, the probe and the re-perform as segm
   viz::Recorder recorder;
   w.attach(&recorder);
   Rng rng(1);
-  w.reset(rng);
-  for (int t = 0; t < 3; ++t) w.step(constant_action<envs::DoorLock>(0.2));
-  auto probe = w.probe();
-  probe.reset(rng);
-  for (int t = 0; t < 2; ++t) probe.step(constant_action<envs::DoorLock::Probe>(-0.3));
+  task_then_probe(w, rng, 3, 2, -0.3);
   w.resume(rng);
   w.step(constant_action<envs::DoorLock>(0.1));
   w.attach(nullptr);
@@ -92,11 +99,7 @@ TEST_CASE("the blocks' re-perform is a task segment of its own, though nothing i
   viz::Recorder recorder;
   w.attach(&recorder);
   Rng rng(7);
-  w.reset(rng);
-  w.step(constant_action<envs::WeightedBlocks>(0.1));
-  auto probe = w.probe();
-  probe.reset(rng);
-  probe.step(constant_action<envs::WeightedBlocks::Probe>(0.2));
+  task_then_probe(w, rng, 1, 1, 0.2);
   const auto before = w.observe();
   CHECK((lirf::resume(w, rng).array() == before.array()).all());
   w.step(constant_action<envs::WeightedBlocks>(-0.1));
@@ -159,11 +162,7 @@ TEST_CASE("annotate_replay reads D on every frame and each probe's verdict as th
   viz::Recorder recorder;
   w.attach(&recorder);
   Rng rng(6);
-  w.reset(rng);
-  w.step(constant_action<envs::ScrewValve>(0.4));
-  auto probe = w.probe();
-  probe.reset(rng);
-  for (int t = 0; t < 3; ++t) probe.step(constant_action<envs::ScrewValve::Probe>(t % 2 ? 0.8 : -0.8));
+  task_then_probe(w, rng, 1, 3, -0.8);
   const viz::Recording& r = recorder.recording();
   CosClassifier d;
   Judge least;
