@@ -51,6 +51,7 @@ lirf_test(test_experiment test_experiment.cpp)
 lirf_test(test_statistics test_statistics.cpp)
 lirf_test(test_sweep test_sweep.cpp)
 lirf_test(test_reward_learning test_reward_learning.cpp LABELS learning)
+lirf_test(test_sac_learning test_sac_learning.cpp LABELS learning)
 
 # Compile-fail tests: each source in compile_fail/ holds one mistake a user could make; it must
 # not compile, its first error must be at the use and explained by the lirf concept named here,

@@ -27,6 +27,7 @@
 #include "lirf/rl/sac.hpp"
 #include "support/allocation_counter.hpp"
 #include "support/error_text.hpp"
+#include "support/small_sac.hpp"
 
 namespace {
 
@@ -44,16 +45,8 @@ double reference_log_prob(const lirf::Matrix& head, const lirf::Matrix& eps, int
   return lp;
 }
 
-// The benchmark's small setup (RLtools' Pendulum): 2 x 64 networks, batch 100, lr 1e-3.
-using SmallSac = lirf::Sac<3, 1, lirf::Mlp<3, 64, 64, 2>, lirf::Mlp<4, 64, 64, 1>>;
-lirf::SacConfig small_config() {
-  lirf::SacConfig c;
-  c.actor_lr = c.critic_lr = c.alpha_lr = 1e-3;
-  c.batch_size = 100;
-  c.buffer_size = 10000;
-  c.learning_starts = 100;
-  return c;
-}
+using lirf_test::SmallSac;
+using lirf_test::small_config;
 
 }  // namespace
 
@@ -232,23 +225,6 @@ TEST_CASE("Sac terminal transitions do not bootstrap") {
     const float q = sac.critic(0).forward(x, cache)(0, 0);
     CHECK(q == doctest::Approx(terminal ? 1.0 : 2.0).epsilon(0.05));
   }
-}
-
-TEST_CASE("SAC learns Pendulum to a mean return above -400 over three seeds") {
-  // Three seeds, not one: the float path (SIMD width) decides where a single run ends.
-  double sum = 0;
-  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-    lirf::Rng rng(seed);
-    lirf::Pendulum env;
-    SmallSac sac(small_config(), rng);
-    lirf::EnvReward reward;
-    lirf::train(env, sac, reward, 10000, rng);
-    lirf::Rng eval_rng(1000);
-    const auto ev = lirf::evaluate(env, sac, 10, eval_rng);
-    MESSAGE("Pendulum, seed " << seed << ", mean return after 10000 steps: " << ev.mean_return);
-    sum += ev.mean_return;
-  }
-  CHECK(sum / 3 >= -400);
 }
 
 TEST_CASE("two SAC runs with the same seed give bit-identical parameters") {
