@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include "lirf/core/attempt_feature.hpp"
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/history.hpp"
 #include "lirf/core/time_feature.hpp"
@@ -177,6 +178,32 @@ TEST_CASE("TimeFeature appends the time left and ends the episode at the horizon
   CHECK(probe.step(lirf::Vec<1>(0)).observation == lirf::Vec<3>(1, 1, 0.5f));
   CHECK(probe.step(lirf::Vec<1>(0)).terminal);
   CHECK(env.elapsed() == 0);
+}
+
+TEST_CASE("AttemptFeature counts the re-performs since the last reset, up to its cap") {
+  using Env = lirf::TimeFeature<lirf::AttemptFeature<lirf::History<Coin, 2>, 2>, lirf::ProbeClock::none>;
+  static_assert(lirf::InteractiveEnvironment<Env>);
+  static_assert(std::same_as<Env::Observation, lirf::Vec<6>>);  // two frames, the attempt, the time left
+  static_assert(std::same_as<lirf::FrameOf<Env>, lirf::Vec<2>>);  // the classifier does not see the count
+  static_assert(std::same_as<lirf::ProbeOf<Env>::Observation, lirf::Vec<2>>);  // nor does the probe
+  lirf::Rng rng(4);
+  Env env;
+  auto o = env.reset(rng);
+  CHECK(o[4] == 0);
+  CHECK(env.base().attempt() == 0);
+  env.step(lirf::Vec<1>(1));
+  o = env.resume(rng);
+  CHECK(o == lirf::Vec<6>(1, 1, 1, 1, 0.5f, 1));  // history refilled, first re-perform, clock restarted
+  CHECK(env.step(lirf::Vec<1>(1)).observation[4] == 0.5f);
+  CHECK(env.resume(rng)[4] == 1);
+  CHECK(env.resume(rng)[4] == 1);  // capped at 2 of 2
+  CHECK(env.base().attempt() == 2);
+  // restore() moves the world (a probe episode, or putting it back after one): still a re-perform.
+  o = env.restore(Coin::State(4, 0, 1));
+  CHECK(o == lirf::Vec<6>(4, 0, 4, 0, 1, 1));
+  CHECK(env.success());
+  CHECK(env.reset(rng)[4] == 0);  // only a reset begins a first try
+  CHECK(env.observe()[4] == 0);
 }
 
 TEST_CASE("TimeFeature with ProbeClock none hands out the wrapped world's probe view") {

@@ -75,3 +75,41 @@ TEST_CASE("IRF refresh keeps the latest outcomes as negatives and trains a copy 
   CHECK(contains(error_text([&] { lirf::IrfRefresh<World, TinyProbe, SliderD>(pi_r, d, p, {}, cfg, lirf::Rng(1)); }),
                  "negative"));
 }
+
+TEST_CASE("IRF refresh can leave the re-performs' outcomes out of its negatives") {
+  // Every verdict asks for a re-perform, one in a row at most: episodes alternate between a fresh
+  // start and a re-perform. With reperformed_outcomes off only the fresh starts' outcomes count;
+  // the re-performs are paid Eq. 2 all the same.
+  for (const bool keep : {true, false}) {
+    CAPTURE(keep);
+    lirf::Rng rng(8);
+    World env;
+    TinyProbe pi_r(tiny_sac(), rng);
+    const SliderD d;
+    const auto p = lirf::draw_positives(env, 4, rng);
+    std::vector<MiniDoor::State> n{MiniDoor::State(0, 60 * deg)};
+    lirf::IrfRefreshConfig rcfg;
+    rcfg.every = 100;  // no refresh round: only the ring is watched
+    rcfg.recent = 10;
+    rcfg.reperformed_outcomes = keep;
+    lirf::TaskRewardConfig cfg;
+    cfg.retries = 1;
+    cfg.judge.threshold = Scalar(0.999);
+    lirf::RefreshedTaskReward<World, TinyProbe, SliderD> reward(
+        d, pi_r, cfg, lirf::IrfRefresh<World, TinyProbe, SliderD>(pi_r, d, p, n, rcfg, rng.split()), lirf::Rng(2));
+    std::vector<MiniDoor::State> fresh_outcomes;
+    for (int e = 0; e < 6; ++e) {
+      const bool again = reward.resume_next(env);
+      CHECK(again == (e % 2 == 1));
+      if (!again) env.reset(rng);
+      const MiniDoor::State s_T = env.state();
+      if (!again) fresh_outcomes.push_back(s_T);
+      const lirf::Step<World::Observation> step{env.observe(), 0, true};
+      reward.reward(env, step, MiniDoor::horizon, true);
+    }
+    CHECK(reward.stats().episodes == 6);
+    CHECK(reward.stats().retried == 3);
+    CHECK(reward.refresh().stats().outcomes == (keep ? 6 : 3));
+    if (!keep) CHECK(reward.refresh().recent_outcomes() == fresh_outcomes);
+  }
+}

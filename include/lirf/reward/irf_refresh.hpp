@@ -41,6 +41,10 @@ struct IrfRefreshConfig {
   // is not the default because pi_T learned less against it on the bundled door
   // (docs/results/door_locking.md, section "IRF refresh").
   bool warm_up = true;
+  // Whether the outcomes of Verify-aware re-performs (TaskRewardConfig::retries) join the recent
+  // outcomes too. Off, pi_R keeps learning on what pi_T does from a fresh start, as N came from
+  // pi_T^0's fresh starts; the re-performs' outcomes are still paid Eq. 2.
+  bool reperformed_outcomes = true;
 
   bool enabled() const { return every > 0; }
   void validate() const {
@@ -52,11 +56,12 @@ struct IrfRefreshConfig {
   // Every field, for the record a checkpoint keeps of the configuration (lirf/core/fields.hpp).
   template <class V>
   void visit_fields(V&& v) const {
-    static_assert(field_count<IrfRefreshConfig>() == 4, "IrfRefreshConfig has another field: add it to visit_fields");
+    static_assert(field_count<IrfRefreshConfig>() == 5, "IrfRefreshConfig has another field: add it to visit_fields");
     v("every", every);
     v("steps", steps);
     v("recent", recent);
     v("warm_up", warm_up);
+    v("reperformed_outcomes", reperformed_outcomes);
   }
 };
 
@@ -101,6 +106,7 @@ class IrfRefresh {
   }
 
   const IrfRefreshStats& stats() const { return stats_; }
+  const IrfRefreshConfig& config() const { return cfg_; }
   const std::vector<State>& recent_outcomes() const { return recent_; }  // ring order, not age order
 
  private:
@@ -129,7 +135,7 @@ class RefreshedTaskReward {
     std::optional<State> after_probe;
     if (eq2_.retry_due()) after_probe = env.state();
     const long rounds = refresh_.stats().refreshes;
-    refresh_.after_episode(env, s_T);
+    if (refresh_.config().reperformed_outcomes || !eq2_.reperforming()) refresh_.after_episode(env, s_T);
     if (after_probe && refresh_.stats().refreshes != rounds) env.restore(*after_probe);
     return r;
   }

@@ -92,6 +92,8 @@ class TaskReward {
 
   // Whether the episode just paid is followed by a re-perform from the world as it is.
   bool retry_due() const { return retry_; }
+  // Whether the episode being paid began as a re-perform (resume_next said so).
+  bool reperforming() const { return streak_ > 0; }
 
   // The loop asks this before every episode (the first included).
   template <class Env>

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <string>
 
+#include "lirf/core/attempt_feature.hpp"
 #include "lirf/core/history.hpp"
 #include "lirf/core/time_feature.hpp"
 #include "lirf/envs/bullet/door.hpp"
@@ -18,6 +19,18 @@ namespace door_task_detail {
 // Eq. 2 pays at T is Markov; the probe not (ProbeClock::none).
 template <class Door>
 using World = TimeFeature<History<Door, 2>, ProbeClock::none>;
+
+// The same world where pi_T also sees how many times in a row Verify handed it the world back
+// (attempt_feature.hpp), for Verify-aware training (DoorLockingReperformTask).
+template <class Door>
+using ReperformWorld = TimeFeature<AttemptFeature<History<Door, 2>>, ProbeClock::none>;
+
+// The raw door under any stack of wrappers.
+template <class Door, class W>
+const Door& raw(const W& w) {
+  if constexpr (std::same_as<W, Door>) return w;
+  else return raw<Door>(w.base());
+}
 
 template <class Door>
 LirfPipelineConfig config(const ExperimentOptions& o) {
@@ -57,12 +70,10 @@ LirfPipelineConfig config(const ExperimentOptions& o) {
 }
 
 // GAIfO's demonstrator: the scripted expert on the raw door under the wrappers.
-template <class Door>
+template <class Door, class W = World<Door>>
 struct Expert {
   envs::DoorLockExpert expert;
-  typename World<Door>::Action operator()(const World<Door>& w, Rng& rng) const {
-    return expert.act(w.base().base(), rng);
-  }
+  typename W::Action operator()(const W& w, Rng& rng) const { return expert.act(raw<Door>(w), rng); }
 };
 }  // namespace door_task_detail
 
@@ -76,7 +87,7 @@ struct LatchOutcomes {
 
   template <class World>
   void operator()(const World& world, const EvaluationEpisode&) {
-    const auto& door = world.base().base();
+    const envs::DoorLock& door = door_task_detail::raw<envs::DoorLock>(world);
     ++episodes;
     if (door.locked()) ++locked;
     else if (!door.door_closed()) ++open;
@@ -97,6 +108,26 @@ struct DoorLockingTask {
   static constexpr const char* name = "door_locking";
   static Pipeline::Config config(const ExperimentOptions& o) { return door_task_detail::config<envs::DoorLock>(o); }
   using Expert = door_task_detail::Expert<envs::DoorLock>;
+  using ScriptedProbe = OnNewestFrame<envs::DoorLockScriptedProbe, 2>;
+  using Outcomes = LatchOutcomes;
+};
+
+// The main job with Verify-aware training where pi_T sees the attempt: after a verdict of "no
+// success" up to three episodes in a row continue from the world as the probe left it
+// (TaskRewardConfig::retries), and pi_T observes that it is re-performing (AttemptFeature), so
+// that it can learn to act differently on a re-perform than on a first try. The refreshed pi_R
+// keeps learning on fresh starts' outcomes only.
+struct DoorLockingReperformTask {
+  using World = door_task_detail::ReperformWorld<envs::DoorLock>;
+  using Pipeline = LirfPipeline<World>;
+  static constexpr const char* name = "door_locking_reperform";
+  static Pipeline::Config config(const ExperimentOptions& o) {
+    LirfPipelineConfig c = door_task_detail::config<envs::DoorLock>(o);
+    c.task_reward.retries = AttemptFeature<History<envs::DoorLock, 2>>::cap;
+    c.irf_refresh.reperformed_outcomes = false;
+    return c;
+  }
+  using Expert = door_task_detail::Expert<envs::DoorLock, World>;
   using ScriptedProbe = OnNewestFrame<envs::DoorLockScriptedProbe, 2>;
   using Outcomes = LatchOutcomes;
 };
