@@ -205,6 +205,14 @@ TEST_CASE("sweep json: results.json reads back, and malformed text is an error w
   CHECK(j["success"]["lirf"].number_or(-1) == 0.640625);
   CHECK(j["success"]["gaifo"].is_null());
   CHECK(j["no"]["such"]["member"].is_null());
+  CHECK(j["lirf_training"]["reperformed"].number_or(-1) == 0);
+  CHECK(lirf::results_markdown(r).find("re-performs") == std::string::npos);  // the row only when there were some
+  r.task_reward.episodes = 40;
+  r.task_reward.retried = 7;
+  const auto k = lirf::parse_json(lirf::results_json(r), "results.json");
+  CHECK(k["lirf_training"]["episodes"].number_or(-1) == 40);
+  CHECK(k["lirf_training"]["reperformed"].number_or(-1) == 7);
+  CHECK(contains(lirf::results_markdown(r), "| Stage 4, Verify-aware training | 40 episodes, 7 of them re-performs"));
   CHECK(lirf::parse_json("[1, \"a\\u0041\", true, null]", "x").items().size() == 4);
   CHECK_THROWS_WITH_AS(lirf::parse_json("{\"a\": 1,}", "bad.json"), doctest::Contains("bad.json: not valid JSON"),
                        lirf::Error);

@@ -204,6 +204,8 @@ std::vector<std::pair<std::string, std::string>> describe(const Cfg& c, const Ex
   put("irf_refresh.every", c.irf_refresh.every);
   put("irf_refresh.steps", c.irf_refresh.steps);
   put("irf_refresh.recent", c.irf_refresh.recent);
+  put("irf_refresh.warm_up", c.irf_refresh.warm_up);
+  put("irf_refresh.reperformed_outcomes", c.irf_refresh.reperformed_outcomes);
   if constexpr (requires { c.task.batch_size; c.probe.batch_size; }) {
     put("task.batch_size", c.task.batch_size);
     put("lirf_task.batch_size", c.stage4_task().batch_size);
@@ -285,6 +287,7 @@ ExperimentResults run_experiment(const ExperimentOptions& opt) {
   r.positives = cfg.positives;
   r.irf_report = lirf.irf_report();
   r.refresh = lirf.refresh_stats();
+  r.task_reward = lirf.task_reward_stats();
   r.train_seconds = seconds_since(t0);
 
   // ---- Evaluation: ground truth from here on ----------------------------------------------

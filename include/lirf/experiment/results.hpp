@@ -43,6 +43,7 @@ struct ExperimentResults {
   IrfReport irf_report;                // stage 3's episodes and positives consumed
   int positives = 0;                   // |P| handed over at stage 1
   IrfRefreshStats refresh;
+  TaskRewardStats task_reward;         // stage 4's terminal terms and Verify-aware re-performs
 
   // Baselines; absent when not run.
   std::optional<double> gt_state, gaifo, manual_irf, manual_irf_verify;
@@ -162,6 +163,9 @@ inline std::string results_markdown(const ExperimentResults& r) {
        std::to_string(r.irf_report.positive_episodes) + " from P; positives handed over " +
        std::to_string(r.positives + r.irf_report.positives_replaced) + " (" + std::to_string(r.positives) +
        " at stage 1, " + std::to_string(r.irf_report.positives_replaced) + " replacing destroyed ones) |\n";
+  if (r.task_reward.retried > 0)
+    t += "| Stage 4, Verify-aware training | " + std::to_string(r.task_reward.episodes) + " episodes, " +
+         std::to_string(r.task_reward.retried) + " of them re-performs from the world as the probe left it |\n";
   if (!r.lambda_ablation.empty()) {
     t += "\n| λ | LIRF | LIRF+Verify |\n|---|---|---|\n";
     for (const auto& row : r.lambda_ablation)
@@ -200,6 +204,8 @@ inline std::string results_json(const ExperimentResults& r) {
        ", \"positive_episodes\": " + std::to_string(r.irf_report.positive_episodes) +
        ", \"positives\": " + std::to_string(r.positives) +
        ", \"positives_replaced\": " + std::to_string(r.irf_report.positives_replaced) + "},\n";
+  j += "  \"lirf_training\": {\"episodes\": " + std::to_string(r.task_reward.episodes) +
+       ", \"reperformed\": " + std::to_string(r.task_reward.retried) + "},\n";
   j += "  \"gaifo_demonstrations\": " + std::to_string(r.gaifo_demonstrations) + ",\n";
   j += "  \"lambda_ablation\": [";
   for (std::size_t i = 0; i < r.lambda_ablation.size(); ++i)
