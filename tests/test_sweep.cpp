@@ -227,6 +227,8 @@ TEST_CASE("sweep report: tables from run directories alone, the paper beside the
   lirf::write_text_file(tmp.path / "grid.txt", lirf::grid_text(g));
   fake_run(tmp.path / "door_locking/scale-1/seed-0001", "door_locking", 1, 0.0, 0.5, 0.9);
   fake_run(tmp.path / "door_locking/scale-1/seed-0002", "door_locking", 2, 0.1, 0.7, 1.0);
+  lirf::write_text_file(tmp.path / "door_locking/scale-1/seed-0002/replays/lirf_success.html", "<html></html>\n");
+  lirf::write_text_file(tmp.path / "door_locking/scale-1/seed-0002/replays/lirf_failure.html", "<html></html>\n");
   lirf::ReportOptions o;
   o.root = tmp.path;
   o.plots = false;
@@ -247,6 +249,11 @@ TEST_CASE("sweep report: tables from run directories alone, the paper beside the
   CHECK(contains(md, "Plots were not asked for"));
   CHECK(contains(csv, "table1,scale-1,door_locking,lirf,0.64,0.053,2,3,0.6,"));
   CHECK(contains(csv, "table1,scale-1,block_stacking,lirf,0.846,0.027,0,3,,"));
+  // Each finished run is listed with its tables and replay pages, linked relative to report.md.
+  CHECK(contains(md, "| door_locking | 1 | [results.md](door_locking/scale-1/seed-0001/results.md) | - |"));
+  CHECK(contains(md, "| door_locking | 2 | [results.md](door_locking/scale-1/seed-0002/results.md) | "
+                     "[lirf_failure](door_locking/scale-1/seed-0002/replays/lirf_failure.html) "
+                     "[lirf_success](door_locking/scale-1/seed-0002/replays/lirf_success.html) |"));
   // The same directories give the same bytes.
   const std::string again = (lirf::write_sweep_report(o), lirf::read_text_file(tmp.path / "report.md"));
   CHECK(again == md);

@@ -365,6 +365,34 @@ inline std::vector<std::pair<double, double>> budget_series(const JsonValue& lis
   return s;
 }
 
+// The option group's finished runs, each with its results.md and the replay pages it wrote
+// (replays/*.html, experiment/replays.hpp), linked relative to where report.md goes.
+inline std::string runs_index(const std::vector<RunRecord>& runs, const std::string& g, const fs::path& out) {
+  std::error_code ec;
+  const fs::path base = fs::weakly_canonical(fs::absolute(out), ec);
+  auto link = [&](const fs::path& p) { return fs::weakly_canonical(fs::absolute(p), ec).lexically_relative(base).generic_string(); };
+  std::string t;
+  for (const RunRecord& r : runs) {
+    if (r.options != g || !r.results) continue;
+    std::vector<std::string> pages;
+    if (fs::is_directory(r.dir / "replays", ec))
+      for (const auto& f : fs::directory_iterator(r.dir / "replays"))
+        if (f.path().extension() == ".html") pages.push_back(f.path().filename().string());
+    std::sort(pages.begin(), pages.end());  // directory order is the file system's
+    std::string cell;
+    for (const std::string& p : pages) {
+      if (!cell.empty()) cell += ' ';
+      cell.append("[").append(fs::path(p).stem().string()).append("](").append(link(r.dir / "replays" / p)).append(")");
+    }
+    t += "| " + r.world + " | " + std::to_string(r.seed) + " | [results.md](" + link(r.dir / "results.md") + ") | " +
+         (cell.empty() ? "-" : cell) + " |\n";
+  }
+  if (t.empty()) return "";
+  return "### Runs and their replays\n\nEach finished run's own tables, and its replay pages (open one in any "
+         "browser, offline).\n\n| world | seed | tables | replays |\n|---|---|---|---|\n" +
+         t + "\n";
+}
+
 // The plots of one option group, per world, and their section of report.md.
 inline std::string group_plots(const std::vector<RunRecord>& runs, const std::string& g, Plotter plot, int& drawn) {
   std::set<std::string> worlds;
@@ -477,6 +505,7 @@ inline std::string write_sweep_report(const ReportOptions& o) {
     for (const auto& m : {"vice", "lirf"}) tc.push_back(b.row("door_closing", g, "door_closing", m, m == std::string("vice") ? "VICE" : "LIRF", success_of));
     md += "\n### Door closing (fully observed)\n\n" + markdown_table(tc, "method") + "\n";
     for (const auto* rows : {&t1, &agg, &t2, &tl, &tc}) csv += csv_rows(*rows);
+    md += runs_index(runs, g, out);
 
     if (gnuplot) md += group_plots(runs, g, Plotter(out / "plots" / g, *gnuplot), plots_drawn);
   }
