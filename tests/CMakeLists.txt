@@ -31,6 +31,7 @@ lirf_test(test_nn test_nn.cpp)
 # every build CI makes, the sanitizer build included.
 lirf_test(test_fuzz_checkpoint fuzz/checkpoint_mutations.cpp support/allocation_peak.cpp LABELS fuzz)
 lirf_test(test_sac test_sac.cpp support/allocation_counter.cpp)
+lirf_test(test_exploration_noise test_exploration_noise.cpp support/allocation_counter.cpp)
 # The LIRF stages: one test file per header of include/lirf/reward/ (and rl/rollout.hpp).
 lirf_test(test_rollout test_rollout.cpp support/allocation_counter.cpp)
 lirf_test(test_testing test_testing.cpp)

@@ -17,6 +17,7 @@
 #include "lirf/nn/mlp.hpp"
 #include "lirf/nn/network.hpp"
 #include "lirf/rl/evaluate.hpp"
+#include "lirf/rl/exploration_noise.hpp"
 #include "lirf/rl/loop.hpp"
 #include "lirf/rl/replay_buffer.hpp"
 #include "lirf/rl/sac.hpp"
