@@ -31,10 +31,11 @@ TEST_CASE("ClassifierConfig and the stage configs reject bad values naming the f
   rejects(lirf::GaifoConfig{}, [](lirf::GaifoConfig& c) { c.train_steps = -1; }, "train_steps");
   rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) { c.negatives = 0; }, "negatives");
   rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) { c.task.gamma = 2; }, "gamma");
-  rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) {
+  using RedPipelineConfig = lirf::BasicLirfPipelineConfig<lirf::BasicSacConfig<lirf::Ar1NoiseConfig>>;
+  rejects(RedPipelineConfig{}, [](RedPipelineConfig& c) {
     c.lirf_task = c.task;
-    c.lirf_task->exploration_correlation = 1;
-  }, "exploration_correlation");
+    c.lirf_task->noise.beta = 1;
+  }, "beta");
   rejects(lirf::LirfPipelineConfig{}, [](lirf::LirfPipelineConfig& c) { c.task_reward.retries = -1; }, "retries");
   CHECK_NOTHROW(C{}.validate());
   CHECK(C{}.lr == 3e-4);

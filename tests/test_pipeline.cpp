@@ -69,13 +69,51 @@ TEST_CASE("stage 4's pi T learns with lirf_task when it is set and pi T0 with ta
   auto cfg = tiny_pipeline(5);
   {
     TinyLirf same(env, cfg);
-    CHECK(same.task_policy().config().exploration_correlation == 0);
+    CHECK(same.task_policy().config().batch_size == 32);
   }
   cfg.lirf_task = cfg.task;
-  cfg.lirf_task->exploration_correlation = 0.8;
+  cfg.lirf_task->batch_size = 16;
   TinyLirf lirf(env, cfg);
-  CHECK(lirf.initial_task_policy().config().exploration_correlation == 0);
-  CHECK(lirf.task_policy().config().exploration_correlation == 0.8);
+  CHECK(lirf.initial_task_policy().config().batch_size == 32);
+  CHECK(lirf.task_policy().config().batch_size == 16);
+}
+
+// TinyTask exploring with AR(1) noise.
+using RedTask = lirf::Sac<12, 2, lirf::Mlp<12, 16, 16, 4>, lirf::Mlp<14, 16, 16, 1>, lirf::Ar1Noise<2>>;
+using RedLirf = lirf::LirfPipeline<World, RedTask, TinyVice, TinyProbe>;
+static_assert(std::same_as<decltype(RedLirf::Config::task), lirf::BasicSacConfig<lirf::Ar1NoiseConfig>>);
+static_assert(std::same_as<lirf::DefaultTaskSac<World>, lirf::Sac<12, 2>>);
+static_assert(std::same_as<lirf::DefaultTaskSac<World, lirf::Ar1Noise>::NoiseType, lirf::Ar1Noise<2>>);
+static_assert(Composes<World, lirf::DefaultTaskSac<World, lirf::PinkLikeNoise>, TinyVice, TinyProbe>);
+
+TEST_CASE("stage 4's pi T can explore with noise of its own while pi T0 explores with SAC's") {
+  // A task agent with AR(1) noise, white (beta = 0) for pi T0 and correlated for stage 4's pi T.
+  // beta = 0 draws what white noise draws, so stage 1 trains the white pipeline's pi T0 exactly.
+  const auto white = tiny_pipeline(5);
+  RedLirf::Config cfg;
+  static_cast<lirf::LirfStageConfig&>(cfg) = white;
+  cfg.probe = white.probe;
+  cfg.task = white.task.with_noise(lirf::Ar1NoiseConfig{.beta = 0});
+  cfg.lirf_task = cfg.task;
+  cfg.lirf_task->noise.beta = 0.8;
+  World env, env2;
+  RedLirf red(env, cfg);
+  TinyLirf plain(env2, white);
+  CHECK(red.initial_task_policy().config().noise.beta == 0);
+  CHECK(red.task_policy().config().noise.beta == 0.8);
+  red.run_vice();
+  plain.run_vice();
+  CHECK(learned_numbers(red.initial_task_policy()) == learned_numbers(plain.initial_task_policy()));
+  // The records say which noise each stage explored with; the white pipeline's name none.
+  CHECK(contains(red.stage_record(lirf::Stage::vice).text(), "\ntask.noise.beta=0\n"));
+  CHECK(contains(red.stage_record(lirf::Stage::lirf).text(), "\nlirf_task.noise.beta=0.8\n"));
+  CHECK_FALSE(contains(plain.stage_record(lirf::Stage::vice).text(), "noise"));
+  CHECK_FALSE(contains(plain.stage_record(lirf::Stage::lirf).text(), "noise"));
+  // Stage 4 explores differently from the white pipeline's, from the same pi T0, D and pi R.
+  red.run();
+  plain.run();
+  CHECK(learned_numbers(red.stage3_probe_policy()) == learned_numbers(plain.stage3_probe_policy()));
+  CHECK(learned_numbers(red.task_policy()) != learned_numbers(plain.task_policy()));
 }
 
 TEST_CASE("fine tuning starts pi T from pi T0 and from scratch does not") {
@@ -383,7 +421,7 @@ TEST_CASE("a pipeline checkpoint records each stage's configuration as readable 
   CHECK(!contains(stage4, "seed"));
   // Each record is what stage_record() says, and each line a key=value pair.
   CHECK(stage4 == lirf.stage_record(lirf::Stage::lirf).text());
-  CHECK(lirf::ConfigRecord::parse(vice, "vice").lines().size() > 30);
+  CHECK(lirf::ConfigRecord::parse(vice, "vice").lines().size() > 25);
 }
 
 TEST_CASE("resuming under another configuration is an error naming the first differing field") {

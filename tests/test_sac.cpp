@@ -19,9 +19,11 @@
 #include <limits>
 #include <new>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "lirf/envs/pendulum.hpp"
+#include "lirf/io/config_record.hpp"
 #include "lirf/rl/evaluate.hpp"
 #include "lirf/rl/loop.hpp"
 #include "lirf/rl/sac.hpp"
@@ -45,6 +47,8 @@ double reference_log_prob(const lirf::Matrix& head, const lirf::Matrix& eps, int
   return lp;
 }
 
+using lirf_test::PinkSac;
+using lirf_test::RedSac;
 using lirf_test::SmallSac;
 using lirf_test::small_config;
 
@@ -144,12 +148,6 @@ TEST_CASE("SacConfig rejects out-of-range and non-finite values naming the field
   rejects([](auto& c) { c.train_freq = 0; }, "train_freq");
   rejects([](auto& c) { c.threads = 3; }, "threads");
   rejects([](auto& c) { c.threads = 0; }, "threads");
-  rejects([](auto& c) { c.exploration_correlation = 1; }, "exploration_correlation");
-  rejects([](auto& c) { c.exploration_correlation = -0.1; }, "exploration_correlation");
-  rejects([](auto& c) { c.exploration_correlation = std::nan(""); }, "exploration_correlation");
-  rejects([](auto& c) { c.exploration_octaves = -1; }, "exploration_octaves");
-  rejects([](auto& c) { c.exploration_octaves = 17; }, "exploration_octaves");
-  rejects([](auto& c) { c.exploration_octaves = 6; c.exploration_correlation = 0.5; }, "exclude each other");
   lirf::SacConfig ok;
   CHECK_NOTHROW(ok.validate());
   CHECK(ok.actor_lr == 3e-4);
@@ -157,13 +155,39 @@ TEST_CASE("SacConfig rejects out-of-range and non-finite values naming the field
   CHECK(ok.gamma == 0.99);
   CHECK(ok.tau == 0.005);
   CHECK(ok.buffer_size == 1'000'000);
-  CHECK(ok.exploration_correlation == 0);
-  CHECK(ok.exploration_octaves == 0);
   CHECK(ok.threads == 1);
   lirf::Rng rng(1);
   lirf::SacConfig bad;
   bad.batch_size = -1;
   CHECK_THROWS_AS((SmallSac(bad, rng)), lirf::Error);
+  // The noise's parameters are validated with the rest, before the agent is built.
+  lirf::BasicSacConfig<lirf::Ar1NoiseConfig> red;
+  red.noise.beta = 1;
+  CHECK_THROWS_WITH_AS(red.validate(), "Ar1NoiseConfig: beta must be in [0, 1) (got 1)", lirf::Error);
+  CHECK_THROWS_WITH_AS((RedSac(red, rng)), doctest::Contains("beta"), lirf::Error);
+  lirf::BasicSacConfig<lirf::PinkLikeNoiseConfig> pink;
+  pink.noise.octaves = 0;
+  CHECK_THROWS_WITH_AS(pink.validate(), doctest::Contains("octaves must be in [1, 16] (got 0)"), lirf::Error);
+}
+
+TEST_CASE("with_noise keeps every SAC setting and takes the noise's parameters") {
+  lirf::SacConfig white = small_config();
+  white.threads = 2;
+  white.target_entropy = -0.5;
+  const auto red = white.with_noise(lirf::Ar1NoiseConfig{.beta = 0.3});
+  static_assert(std::same_as<std::remove_const_t<decltype(red)>, RedSac::Config>);
+  CHECK(red.noise.beta == 0.3);
+  CHECK(red.threads == 2);  // not in the record: same_results
+  lirf::ConfigRecord a, b;
+  a.add_value("sac", white);
+  b.add_value("sac", red);
+  REQUIRE(b.lines().size() == a.lines().size() + 1);
+  std::vector<lirf::ConfigRecord::Line> kept;
+  for (const auto& l : b.lines())
+    if (l.key != "sac.noise.beta") kept.push_back(l);
+  CHECK(kept == a.lines());
+  CHECK(*b.find("sac.noise.beta") == "0.3");
+  CHECK(*b.find("sac.target_entropy") == "-0.5");
 }
 
 TEST_CASE("Sac reports a non-finite reward with the step number") {
@@ -248,16 +272,15 @@ TEST_CASE("two SAC runs with the same seed give bit-identical parameters") {
   CHECK(c.actor().params() != a.actor().params());
 }
 
-// Actions collect_action draws for one fixed observation, 400 episodes of 50 steps, with the
-// exploration noise `setup` configures: their spread, and their correlation at a lag within an
-// episode and across an episode's end.
+// Actions collect_action draws for one fixed observation, 400 episodes of 50 steps, by a Sac
+// with exploration noise Noise: their spread, and their correlation at a lag within an episode
+// and across an episode's end.
 struct NoiseStats { double mean = 0, var = 0, lag1 = 0, lag10 = 0, across = 0; };
-template <class Setup> NoiseStats exploration_stats(Setup setup) {
+template <class Agent> NoiseStats exploration_stats(const typename Agent::Config& noise_config) {
   lirf::Rng rng(11);
-  lirf::SacConfig c = small_config();
+  typename Agent::Config c = noise_config;
   c.learning_starts = 0;
-  setup(c);
-  SmallSac sac(c, rng);
+  Agent sac(c, rng);
   const lirf::Vec<3> o(0.3f, -0.2f, 0.5f);
   const int episodes = 400, length = 50;
   std::vector<double> a(episodes * length);
@@ -284,13 +307,14 @@ template <class Setup> NoiseStats exploration_stats(Setup setup) {
   return s;
 }
 
-TEST_CASE("correlated exploration keeps each action's distribution and makes successive ones lean alike") {
-  // With beta = 0 consecutive samples are independent; with beta = 0.9 they are strongly
-  // correlated within an episode, not across episodes, and spread as much as independent ones.
-  const NoiseStats plain = exploration_stats([](lirf::SacConfig&) {});
-  const NoiseStats red = exploration_stats([](lirf::SacConfig& c) { c.exploration_correlation = 0.9; });
-  MESSAGE("beta 0: var " << plain.var << " lag-1 " << plain.lag1 << "; beta 0.9: var " << red.var << " lag-1 "
-                         << red.lag1 << " across episodes " << red.across);
+TEST_CASE("Sac with AR(1) noise keeps each action's distribution, makes successive ones lean alike, and restarts") {
+  // With white noise consecutive samples are independent; with AR(1) noise of beta = 0.9 they
+  // are strongly correlated within an episode, not across episodes (begin_episode restarts the
+  // noise), and spread as much as independent ones.
+  const NoiseStats plain = exploration_stats<SmallSac>(small_config());
+  const NoiseStats red = exploration_stats<RedSac>(small_config(lirf::Ar1NoiseConfig{.beta = 0.9}));
+  MESSAGE("white: var " << plain.var << " lag-1 " << plain.lag1 << "; beta 0.9: var " << red.var << " lag-1 "
+                        << red.lag1 << " across episodes " << red.across);
   CHECK(std::abs(plain.lag1) < 0.05);
   CHECK(red.lag1 > 0.8);
   CHECK(std::abs(red.across) < 0.15);
@@ -298,12 +322,11 @@ TEST_CASE("correlated exploration keeps each action's distribution and makes suc
   CHECK(red.mean == doctest::Approx(plain.mean).epsilon(0.1).scale(std::sqrt(plain.var)));
 }
 
-TEST_CASE("pink-like exploration keeps each action's distribution and correlates it over many time scales") {
-  // Six octaves: the noise's lag-1 correlation is the mean of beta_k = 1 - 2^-k, k = 0..5, about
-  // 0.67, and at lag 10 the mean of beta_k^10, about 0.26. An AR(1) process with the same lag-1
-  // correlation would keep 0.67^10 = 0.02 at lag 10: the slow octaves are what make it pink.
-  const NoiseStats plain = exploration_stats([](lirf::SacConfig&) {});
-  const NoiseStats pink = exploration_stats([](lirf::SacConfig& c) { c.exploration_octaves = 6; });
+TEST_CASE("Sac with pink-like noise correlates its actions over many time scales") {
+  // Six octaves: see test_exploration_noise.cpp for the noise itself; through the policy's tanh
+  // the actions keep most of it.
+  const NoiseStats plain = exploration_stats<SmallSac>(small_config());
+  const NoiseStats pink = exploration_stats<PinkSac>(small_config(lirf::PinkLikeNoiseConfig{.octaves = 6}));
   MESSAGE("pink, 6 octaves: var " << pink.var << " (white " << plain.var << ") lag-1 " << pink.lag1 << " lag-10 "
                                   << pink.lag10 << " across episodes " << pink.across);
   CHECK(pink.lag1 > 0.55);
@@ -313,20 +336,31 @@ TEST_CASE("pink-like exploration keeps each action's distribution and correlates
   CHECK(std::abs(pink.across) < 0.15);
   CHECK(std::abs(plain.lag10) < 0.05);
   CHECK(pink.var == doctest::Approx(plain.var).epsilon(0.15));
-  CHECK(pink.mean == doctest::Approx(plain.mean).epsilon(0.1).scale(std::sqrt(plain.var)));
-  // One octave is beta_0 = 0: white noise, drawn exactly as act() draws it.
-  lirf::Rng init(5), r1(9), r2(9);
-  lirf::SacConfig c = small_config();
-  c.learning_starts = 0;
-  SmallSac white(c, init);
-  c.exploration_octaves = 1;
-  lirf::Rng init2(5);
-  SmallSac one(c, init2);
-  const lirf::Vec<3> o(0.1f, 0.7f, -0.4f);
-  for (int i = 0; i < 20; ++i) CHECK(one.collect_action(o, r1) == white.act(o, r2, false));
 }
 
-TEST_CASE("without correlation collect_action draws exactly what act draws") {
+TEST_CASE("Sac's begin_episode restarts its noise: an episode's first action does not lean on the last") {
+  // Two agents built alike; one has collected an episode with AR(1) noise. After begin_episode
+  // its next action is the fresh agent's, draw for draw; without it, it leans on the past.
+  auto config = small_config(lirf::Ar1NoiseConfig{.beta = 0.95});
+  config.learning_starts = 0;
+  lirf::Rng i1(5), i2(5), i3(5);
+  RedSac used(config, i1), fresh(config, i2), unrestarted(config, i3);
+  const lirf::Vec<3> o(0.1f, 0.7f, -0.4f);
+  lirf::Rng past(3);
+  for (int t = 0; t < 30; ++t) {
+    used.collect_action(o, past);
+    unrestarted.collect_action(o, past);
+  }
+  used.begin_episode();
+  fresh.begin_episode();
+  lirf::Rng r1(9), r2(9), r3(9);
+  const lirf::Vec<1> first = fresh.collect_action(o, r2);
+  CHECK(used.collect_action(o, r1) == first);
+  CHECK(unrestarted.collect_action(o, r3) != first);
+  for (int t = 0; t < 5; ++t) CHECK(used.collect_action(o, r1) == fresh.collect_action(o, r2));
+}
+
+TEST_CASE("with white noise collect_action draws exactly what act draws, as do AR(1) with beta 0 and one octave") {
   lirf::Rng init(5);
   lirf::SacConfig c = small_config();
   c.learning_starts = 0;
@@ -334,6 +368,60 @@ TEST_CASE("without correlation collect_action draws exactly what act draws") {
   lirf::Rng r1(9), r2(9);
   const lirf::Vec<3> o(0.1f, 0.7f, -0.4f);
   for (int i = 0; i < 20; ++i) CHECK(sac.collect_action(o, r1) == sac.act(o, r2, false));
+  // The degenerate correlated noises are white noise, action for action.
+  auto red_config = small_config(lirf::Ar1NoiseConfig{.beta = 0});
+  auto pink_config = small_config(lirf::PinkLikeNoiseConfig{.octaves = 1});
+  red_config.learning_starts = pink_config.learning_starts = 0;
+  lirf::Rng i1(5), i2(5), i3(5);
+  SmallSac white(c, i1);
+  RedSac red(red_config, i2);
+  PinkSac pink(pink_config, i3);
+  lirf::Rng w(9), a(9), b(9);
+  for (int i = 0; i < 20; ++i) {
+    if (i == 10) {
+      white.begin_episode();
+      red.begin_episode();
+      pink.begin_episode();
+    }
+    const lirf::Vec<1> expected = white.collect_action(o, w);
+    CHECK(red.collect_action(o, a) == expected);
+    CHECK(pink.collect_action(o, b) == expected);
+  }
+}
+
+TEST_CASE("collect_action allocates nothing once it has run, with every noise") {
+  auto no_allocation = [](auto& sac) {
+    const lirf::Vec<3> o(0.1f, 0.7f, -0.4f);
+    lirf::Rng rng(2);
+    sac.collect_action(o, rng);  // sizes the actor's cache
+    Eigen::internal::set_is_malloc_allowed(false);
+    const long before = heap_allocations();
+    bool eigen_allocated = false;
+    try {
+      for (int t = 0; t < 50; ++t) {
+        if (t % 10 == 0) sac.begin_episode();
+        sac.collect_action(o, rng);
+      }
+    } catch (const std::logic_error&) {
+      eigen_allocated = true;
+    }
+    const long during = heap_allocations() - before;
+    Eigen::internal::set_is_malloc_allowed(true);
+    CHECK_FALSE(eigen_allocated);
+    CHECK(during == 0);
+  };
+  lirf::SacConfig c = small_config();
+  c.learning_starts = 0;
+  auto red_config = small_config(lirf::Ar1NoiseConfig{});
+  auto pink_config = small_config(lirf::PinkLikeNoiseConfig{.octaves = 16});
+  red_config.learning_starts = pink_config.learning_starts = 0;
+  lirf::Rng rng(1);
+  SmallSac white(c, rng);
+  RedSac red(red_config, rng);
+  PinkSac pink(pink_config, rng);
+  no_allocation(white);
+  no_allocation(red);
+  no_allocation(pink);
 }
 
 TEST_CASE("the training loop starts each episode of the agent") {

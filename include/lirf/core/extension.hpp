@@ -20,7 +20,8 @@ namespace lirf {
 
 // A policy (or agent, or expert) with state across the steps of an episode: begin_episode() is
 // called before every episode begins, before the world is reset or resumed (Sac restarts its
-// correlated exploration noise there). It must not draw random numbers: it is given no Rng.
+// exploration noise there, rl/exploration_noise.hpp). It must not draw random numbers: it is
+// given no Rng.
 template <class P>
 concept EpisodeAware = requires(P& p) { p.begin_episode(); };
 
@@ -55,7 +56,8 @@ concept AgentConfig = std::copyable<C> && VisitsFields<C> && requires(const C& c
 
 // An agent the pipeline can build for itself: it names its configuration type A::Config and is
 // constructed as A(config, rng), drawing its initial parameters from rng and from nothing else,
-// so that the same config and seed build the same agent. (Sac<...>::Config is SacConfig.)
+// so that the same config and seed build the same agent. (Sac<...>::Config is SacConfig, or
+// BasicSacConfig<Noise::Config> for another exploration noise.)
 template <class A>
 concept Configurable = requires { typename A::Config; } && AgentConfig<typename A::Config> &&
                        std::constructible_from<A, const typename A::Config&, Rng&>;

@@ -213,10 +213,14 @@ template <class P, class Env>
 concept ProbeFor = InteractiveEnvironment<Env> &&
                    (PipelineAgentFor<P, ProbeOf<Env>> || PolicyFor<P, ProbeOf<Env>>);
 
-template <InteractiveEnvironment Env>
-using DefaultTaskSac = Sac<dim_v<typename Env::Observation>, dim_v<typename Env::Action>>;
-template <InteractiveEnvironment Env>
-using DefaultProbeSac = Sac<dim_v<typename ProbeOf<Env>::Observation>, dim_v<typename ProbeOf<Env>::Action>>;
+// The paper's SAC for Env's task and for its probe, exploring with Noise (rl/exploration_noise.hpp):
+// LirfPipeline<World, DefaultTaskSac<World, Ar1Noise>> gives pi_T^0 and pi_T AR(1) noise, each
+// with its own parameters in task.noise and lirf_task->noise (beta = 0 is white noise).
+template <InteractiveEnvironment Env, template <int> class Noise = WhiteNoise>
+using DefaultTaskSac = SacWithNoise<dim_v<typename Env::Observation>, dim_v<typename Env::Action>, Noise>;
+template <InteractiveEnvironment Env, template <int> class Noise = WhiteNoise>
+using DefaultProbeSac =
+    SacWithNoise<dim_v<typename ProbeOf<Env>::Observation>, dim_v<typename ProbeOf<Env>::Action>, Noise>;
 template <class Env>
 using DefaultVice = Vice<DefaultClassifierNet<dim_v<FrameOf<Env>>>>;
 

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "lirf/core/concepts.hpp"
@@ -22,12 +23,17 @@
 #include "lirf/core/memory.hpp"
 #include "lirf/nn/adam.hpp"
 #include "lirf/nn/mlp.hpp"
+#include "lirf/rl/exploration_noise.hpp"
 #include "lirf/rl/replay_buffer.hpp"
 #include "lirf/rl/squashed_gaussian.hpp"
 
 namespace lirf {
 
-struct SacConfig {
+// The SAC settings, and the parameters of the exploration noise the agent collects with
+// (rl/exploration_noise.hpp): NoiseConfig is its Noise's Config. SacConfig, white noise's, is the
+// paper's and every bundled programme's.
+template <AgentConfig NoiseConfig = WhiteNoiseConfig>
+struct BasicSacConfig {
   double actor_lr = 3e-4;
   double critic_lr = 3e-4;
   double alpha_lr = 3e-4;
@@ -42,19 +48,7 @@ struct SacConfig {
   bool auto_alpha = true;
   double target_entropy = std::numeric_limits<double>::quiet_NaN();  // NaN: -|A|
   double log_std_min = -20, log_std_max = 2;
-  // Exploration noise correlated in time (collect_action only): the standard-normal noise of
-  // successive samples in an episode follows eps_t = beta eps_{t-1} + sqrt(1 - beta^2) xi_t,
-  // xi_t ~ N(0, 1). Each action is still distributed as pi(.|o); only successive actions lean
-  // the same way, so a move that takes several steps (turning a knob) is explored as a whole.
-  // 0 (SB3's and the paper's) draws independent noise every step. Updates are unaffected.
-  double exploration_correlation = 0;
-  // Pink-like exploration noise instead (collect_action only; Eberhard et al., ICLR 2023, found
-  // 1/f noise a good default between white and strongly correlated noise): > 0 makes each
-  // action's standard-normal noise the sum, over k = 0 .. K-1, of independent AR(1) processes
-  // with beta_k = 1 - 2^-k (time scales of 1, 2, 4, ... steps), scaled by 1/sqrt(K). Equal power
-  // per octave gives a spectrum close to 1/f over those time scales; each action is still
-  // distributed as pi(.|o). 0: off. Excludes exploration_correlation > 0.
-  int exploration_octaves = 0;
+  NoiseConfig noise;  // collect_action's exploration noise; the updates are unaffected
   // 1: every update on the calling thread. 2: the twin critics' passes (and the actor's two
   // forward passes) run side by side on a second thread; the results are bit-identical to 1.
   int threads = 1;
@@ -94,23 +88,25 @@ struct SacConfig {
             "target_entropy must be finite (or NaN for -|A|)", target_entropy);
     require(std::isfinite(log_std_min) && std::isfinite(log_std_max) && log_std_min < log_std_max, w,
             "log_std_min must be < log_std_max", log_std_min);
-    require(std::isfinite(exploration_correlation) && exploration_correlation >= 0 && exploration_correlation < 1, w,
-            "exploration_correlation must be in [0, 1)", exploration_correlation);
-    if (exploration_octaves < 0 || exploration_octaves > max_exploration_octaves)
-      throw Error(w, "exploration_octaves must be in [0, " + to_text(max_exploration_octaves) + "]",
-                  to_text(exploration_octaves));
-    require(exploration_octaves == 0 || exploration_correlation == 0, w,
-            "exploration_octaves > 0 and exploration_correlation > 0 exclude each other; choose one",
-            exploration_correlation);
+    noise.validate();
     require(threads == 1 || threads == 2, w, "threads must be 1 or 2", threads);
   }
-  static constexpr int max_exploration_octaves = 16;
   static constexpr int max_batch_size = 1 << 20;
+
+  // The same SAC settings with another exploration noise's parameters, e.g. for a Sac with
+  // Ar1Noise: cfg.with_noise(Ar1NoiseConfig{.beta = 0.9}).
+  template <AgentConfig Other>
+  BasicSacConfig<Other> with_noise(Other other) const {
+    static_assert(field_count<BasicSacConfig>() == 17, "SacConfig has another field: copy it in with_noise");
+    return {actor_lr, critic_lr, alpha_lr, batch_size, gamma, tau, buffer_size, learning_starts,
+            train_freq, gradient_steps, init_alpha, auto_alpha, target_entropy, log_std_min,
+            log_std_max, std::move(other), threads};
+  }
 
   // Every field, for the record a checkpoint keeps of the configuration (lirf/core/fields.hpp).
   template <class V>
   void visit_fields(V&& v) const {
-    static_assert(field_count<SacConfig>() == 18, "SacConfig has another field: add it to visit_fields");
+    static_assert(field_count<BasicSacConfig>() == 17, "SacConfig has another field: add it to visit_fields");
     v("actor_lr", actor_lr);
     v("critic_lr", critic_lr);
     v("alpha_lr", alpha_lr);
@@ -126,32 +122,40 @@ struct SacConfig {
     v("target_entropy", target_entropy);
     v("log_std_min", log_std_min);
     v("log_std_max", log_std_max);
-    v("exploration_correlation", exploration_correlation);
-    v("exploration_octaves", exploration_octaves);
+    v("noise", noise);
     v("threads", threads, same_results);
   }
 };
+
+using SacConfig = BasicSacConfig<>;
 
 struct SacStats {
   std::int64_t updates = 0;
   Scalar critic_loss = 0, actor_loss = 0, alpha = 0, entropy = 0;  // of the last update
 };
 
-template <int ObsDim, int ActDim,
-          Network Actor = Mlp<ObsDim, 128, 128, 128, 2 * ActDim>,
-          Network Critic = Mlp<ObsDim + ActDim, 128, 128, 128, 1>>
+// The paper's networks: 3 x 128 ReLU for the actor (mean and log sigma) and each critic.
+template <int ObsDim, int ActDim> using DefaultSacActor = Mlp<ObsDim, 128, 128, 128, 2 * ActDim>;
+template <int ObsDim, int ActDim> using DefaultSacCritic = Mlp<ObsDim + ActDim, 128, 128, 128, 1>;
+
+// Noise: the exploration noise collect_action draws (rl/exploration_noise.hpp), built from
+// Config::noise and restarted by begin_episode(); WhiteNoise is SAC's.
+template <int ObsDim, int ActDim, Network Actor = DefaultSacActor<ObsDim, ActDim>,
+          Network Critic = DefaultSacCritic<ObsDim, ActDim>, class Noise = WhiteNoise<ActDim>>
   requires(Actor::in_dim == ObsDim && Actor::out_dim == 2 * ActDim &&
-           Critic::in_dim == ObsDim + ActDim && Critic::out_dim == 1)
+           Critic::in_dim == ObsDim + ActDim && Critic::out_dim == 1) && ExplorationNoise<Noise, ActDim>
 class Sac {
  public:
-  using Config = SacConfig;
+  using Config = BasicSacConfig<typename Noise::Config>;  // SacConfig for WhiteNoise
   using Observation = Vec<ObsDim>;
   using Action = Vec<ActDim>;
   using ActorNet = Actor;
   using CriticNet = Critic;
+  using NoiseType = Noise;
   static constexpr int obs_dim = ObsDim, act_dim = ActDim;
 
-  Sac(const SacConfig& cfg, Rng& rng) : cfg_((cfg.validate(ObsDim, ActDim), cfg)), replay_(cfg.buffer_size) {
+  Sac(const Config& cfg, Rng& rng)
+      : cfg_((cfg.validate(ObsDim, ActDim), cfg)), replay_(cfg.buffer_size), noise_(cfg_.noise) {
     actor_.init(rng);
     for (auto& q : q_) q.init(rng);
     for (int k = 0; k < 2; ++k) q_target_[k].params() = q_[k].params();
@@ -165,8 +169,6 @@ class Sac {
     next_dist_.log_std_min = act_dist_.log_std_min = dist_.log_std_min;
     next_dist_.log_std_max = act_dist_.log_std_max = dist_.log_std_max;
     act_in_.resize(ObsDim, 1);
-    noise_ = Matrix::Zero(ActDim, 1);
-    octaves_ = Matrix::Zero(ActDim, cfg_.exploration_octaves);
     actor_grad_ = Vector::Zero(Actor::num_params);
     for (auto& g : q_grad_) g = Vector::Zero(Critic::num_params);
     alpha_grad_ = Vector::Zero(1);
@@ -187,40 +189,23 @@ class Sac {
     return finite(a, "Sac::act");
   }
 
-  // What to do while collecting data: uniform-random before learning_starts, else a sample
-  // (with noise correlated across the episode's steps if exploration_correlation > 0).
+  // What to do while collecting data: uniform-random before learning_starts, else a sample of
+  // pi(.|o) with the exploration noise's next draw. WhiteNoise draws what act() draws, in the
+  // same order: collecting with it is sampling with act().
   Action collect_action(const Observation& o, Rng& rng) {
     if (steps_ < cfg_.learning_starts) {
       Action a;
       for (int i = 0; i < ActDim; ++i) a[i] = static_cast<Scalar>(rng.uniform(-1.0, 1.0));
       return a;
     }
-    if (cfg_.exploration_correlation == 0 && cfg_.exploration_octaves == 0) return act(o, rng, false);
-    // An AR(1) step with stationary unit variance; an episode's first draw is a fresh N(0, 1).
-    auto advance = [&](Scalar& eps, Scalar beta) {
-      const Scalar fresh = noise_started_ ? std::sqrt(1 - beta * beta) : Scalar(1);
-      const Scalar keep = noise_started_ ? beta : Scalar(0);
-      eps = keep * eps + fresh * static_cast<Scalar>(rng.normal());
-    };
-    if (cfg_.exploration_octaves == 0) {
-      const Scalar beta = static_cast<Scalar>(cfg_.exploration_correlation);
-      for (int i = 0; i < ActDim; ++i) advance(noise_(i, 0), beta);
-    } else {
-      const int K = cfg_.exploration_octaves;
-      for (int k = 0; k < K; ++k) {
-        const Scalar beta = Scalar(1) - std::ldexp(Scalar(1), -k);
-        for (int i = 0; i < ActDim; ++i) advance(octaves_(i, k), beta);
-      }
-      noise_ = octaves_.rowwise().sum() / std::sqrt(static_cast<Scalar>(K));
-    }
-    noise_started_ = true;
+    const auto& eps = noise_.next(rng);
     act_in_.col(0) = o;
-    act_dist_.sample_with(actor_.forward(act_in_, act_cache_), noise_);
+    act_dist_.sample_with(actor_.forward(act_in_, act_cache_), eps);
     return finite(act_dist_.action().col(0), "Sac::collect_action");
   }
 
-  // The training loop calls this before each episode: correlated noise starts afresh.
-  void begin_episode() { noise_started_ = false; }
+  // The training loop calls this before each episode: the exploration noise starts afresh.
+  void begin_episode() { noise_.reset(); }
 
   // Stores a transition. `terminal` only for absorbing states, never for time limits. Every
   // value must be one the policy could act on: finite observations, actions in [-1, 1] (the
@@ -360,7 +345,7 @@ class Sac {
     stats_.entropy = -dist_.log_prob().mean();
   }
 
-  const SacConfig& config() const { return cfg_; }
+  const Config& config() const { return cfg_; }
   const SacStats& stats() const { return stats_; }
   long steps() const { return steps_; }
   Scalar alpha() const { return std::exp(log_alpha_[0]); }
@@ -405,7 +390,7 @@ class Sac {
     out.bottomRows(ActDim) = bottom;
   }
 
-  SacConfig cfg_;
+  Config cfg_;
   Actor actor_;
   Critic q_[2], q_target_[2];
   Adam actor_opt_, q_opt_[2], alpha_opt_;
@@ -414,9 +399,7 @@ class Sac {
   ReplayBuffer<ObsDim, ActDim> replay_;
   long steps_ = 0;
   SacStats stats_;
-  Matrix noise_;                // exploration noise of the last collected action (A x 1)
-  Matrix octaves_;              // pink-like noise: one AR(1) process per octave (A x K)
-  bool noise_started_ = false;  // false at an episode's start
+  Noise noise_;  // collect_action's
 
   // Scratch, reused across updates.
   TransitionBatch<ObsDim, ActDim> batch_;
@@ -429,5 +412,9 @@ class Sac {
   TwoLanes lanes_;
   Vector actor_grad_, q_grad_[2], alpha_grad_;
 };
+
+// Sac with the paper's networks, exploring with Noise: SacWithNoise<12, 2, Ar1Noise>.
+template <int ObsDim, int ActDim, template <int> class Noise>
+using SacWithNoise = Sac<ObsDim, ActDim, DefaultSacActor<ObsDim, ActDim>, DefaultSacCritic<ObsDim, ActDim>, Noise<ActDim>>;
 
 }  // namespace lirf

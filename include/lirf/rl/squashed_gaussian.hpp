@@ -37,8 +37,11 @@ class SquashedGaussian {
     evaluate(head);
   }
 
-  // The same, with given standard-normal noise eps (A x B): for tests and replays.
-  void sample_with(const Matrix& head, const Matrix& eps) {
+  // The same, with given standard-normal noise eps (A x B): for exploration noise of the
+  // caller's own (Sac::collect_action), tests and replays. Any Eigen matrix or vector: a
+  // fixed-size one is copied in without a temporary.
+  template <class Eps>
+  void sample_with(const Matrix& head, const Eigen::MatrixBase<Eps>& eps) {
     resize(head.cols());
     eps_ = eps;
     evaluate(head);
