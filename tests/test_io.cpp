@@ -719,6 +719,20 @@ TEST_CASE("ConfigRecord names the first differing key with both values and refus
   CHECK((d->key == "old" && d->here == "absent" && d->there == "3"));
   CHECK(!lirf::ConfigRecord::first_difference(here, rec("lr=0.1\nsteps=10\nseed=2\n")));
   CHECK(!lirf::ConfigRecord::first_difference(rec(""), rec("")));
+  // A line one record lacks and the other holds at a neutral value is no difference, under any
+  // config that holds the field; at another value it is.
+  const lirf::ConfigRecord::Neutral neutral[] = {{"added", "true"}, {"gone", "0"}};
+  CHECK(!lirf::ConfigRecord::first_difference(rec("a.added=true\nseed=2\n"), rec("seed=2\nb.gone=0\n"), neutral));
+  d = lirf::ConfigRecord::first_difference(rec("a.added=false\nseed=2\n"), rec("seed=2\n"), neutral);
+  REQUIRE(d);
+  CHECK((d->key == "a.added" && d->here == "false" && d->there == "absent"));
+  d = lirf::ConfigRecord::first_difference(rec("seed=2\n"), rec("seed=2\nb.gone=0.5\n"), neutral);
+  REQUIRE(d);
+  CHECK((d->key == "b.gone" && d->there == "0.5"));
+  d = lirf::ConfigRecord::first_difference(rec("a.added=true\n"), rec("a.added=false\n"), neutral);
+  REQUIRE(d);  // both hold it: compared as any other
+  CHECK(d->there == "false");
+  CHECK(lirf::ConfigRecord::first_difference(rec("added=true\n"), rec(""), neutral) == std::nullopt);
 
   CHECK(contains(error_text([&] { rec("seed=1\nsteps"); }), "ckpt x: configuration record: line 2 is not ended by a line break"));
   CHECK(contains(error_text([&] { rec("seed=1\nsteps\n"); }), "line 2 is not key=value (got steps)"));

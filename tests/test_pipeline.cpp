@@ -424,6 +424,43 @@ TEST_CASE("a pipeline checkpoint records each stage's configuration as readable 
   CHECK(lirf::ConfigRecord::parse(vice, "vice").lines().size() > 25);
 }
 
+TEST_CASE("a checkpoint from before a setting was added or removed resumes when that setting changes nothing") {
+  // IrfRefreshConfig::reperformed_outcomes was added (true: what every earlier run did) and
+  // SacConfig::exploration_correlation / exploration_octaves were removed (0: white noise, what
+  // every run that did not set them had). A record written before either still resumes; one that
+  // used the removed noise does not.
+  TempDir dir("reward_neutral");
+  const auto path = dir.path / "run.ckpt";
+  World env;
+  TinyLirf lirf(env, tiny_pipeline(1));
+  lirf.run(path);
+  REQUIRE(contains(stage_record_text(path, "lirf"), "\nirf_refresh.reperformed_outcomes=true\n"));
+  auto as_before = [&](const std::string& correlation) {
+    const auto old = dir.path / ("old_" + correlation + ".ckpt");
+    fs::copy_file(path, old, fs::copy_options::overwrite_existing);
+    edit_checkpoint(old, [&](const std::string& name, lirf::CheckpointWriter& w) {
+      if (name.rfind("lirf/config/", 0) != 0) return false;
+      std::string text = lirf::CheckpointReader(path).get_string(name);
+      const std::string added = "irf_refresh.reperformed_outcomes=true\n";
+      if (const auto at = text.find(added); at != std::string::npos) text.erase(at, added.size());
+      text += "task.exploration_correlation=" + correlation + "\ntask.exploration_octaves=0\n";
+      w.put_string(name, text);
+      return true;
+    });
+    World e;
+    TinyLirf resumed(e, tiny_pipeline(1));
+    return error_text([&] { resumed.load(old); });
+  };
+  CHECK(as_before("0") == "<no lirf::Error>");
+  CHECK(contains(as_before("0.9"), "task.exploration_correlation=0.9 in the checkpoint (got task.exploration_correlation=absent)"));
+  // The stage's own key at another value is a difference as before.
+  auto cfg = tiny_pipeline(1);
+  cfg.irf_refresh.reperformed_outcomes = false;
+  World e;
+  TinyLirf other(e, cfg);
+  CHECK(contains(error_text([&] { other.load(path); }), "irf_refresh.reperformed_outcomes=true in the checkpoint"));
+}
+
 TEST_CASE("resuming under another configuration is an error naming the first differing field") {
   TempDir dir("reward_mismatch");
   const auto path = dir.path / "run.ckpt";

@@ -17,6 +17,7 @@
 #include <charconv>
 #include <cstddef>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -96,16 +97,34 @@ class ConfigRecord {
     return r;
   }
 
+  // A field at a value that means what the field's absence means: a setting added later, at
+  // the value every run before it had, or one removed, at the value it had in every run that did
+  // not use it. `field` is the key's last component (after the last '.'), so it matches the
+  // field under every config that holds it.
+  struct Neutral {
+    std::string_view field, value;
+  };
+
   // The first line of `here`, in its order, whose key is missing from `there` or has another
-  // value there; then the first key of `there` that `here` lacks. Nothing if they agree.
-  static std::optional<Difference> first_difference(const ConfigRecord& here, const ConfigRecord& there) {
+  // value there; then the first key of `there` that `here` lacks. A line that one record lacks
+  // and the other holds at a `neutral` value is no difference. Nothing if they agree.
+  static std::optional<Difference> first_difference(const ConfigRecord& here, const ConfigRecord& there,
+                                                    std::span<const Neutral> neutral = {}) {
+    auto is_neutral = [&](const Line& l) {
+      const std::size_t dot = l.key.rfind('.');
+      const std::string_view field = dot == std::string::npos ? std::string_view(l.key) : std::string_view(l.key).substr(dot + 1);
+      for (const Neutral& n : neutral)
+        if (n.field == field && n.value == l.value) return true;
+      return false;
+    };
     for (const Line& l : here.lines_) {
       const std::string* v = there.find(l.key);
+      if (v == nullptr && is_neutral(l)) continue;
       if (v == nullptr) return Difference{l.key, l.value, "absent"};
       if (*v != l.value) return Difference{l.key, l.value, *v};
     }
     for (const Line& l : there.lines_)
-      if (here.find(l.key) == nullptr) return Difference{l.key, "absent", l.value};
+      if (here.find(l.key) == nullptr && !is_neutral(l)) return Difference{l.key, "absent", l.value};
     return std::nullopt;
   }
 

@@ -225,6 +225,14 @@ template <class Env>
 using DefaultVice = Vice<DefaultClassifierNet<dim_v<FrameOf<Env>>>>;
 
 namespace pipeline_detail {
+// Settings added or removed since checkpoints were first written, at the value that changes
+// nothing: a checkpoint that lacks an added one, or holds a removed one at that value, resumes
+// (ConfigRecord::Neutral). Any other value is a different configuration, and load() says so.
+inline constexpr ConfigRecord::Neutral neutral_fields[] = {
+    {"reperformed_outcomes", "true"},    // IrfRefreshConfig, added 2026-12-17: as before, all outcomes
+    {"exploration_correlation", "0"},    // SacConfig, removed 2026-12-17 (now Sac's Noise): white noise
+    {"exploration_octaves", "0"},        // likewise
+};
 // SplitMix64: independent seeds for the pipeline's streams from one seed.
 inline std::uint64_t mix(std::uint64_t seed, std::uint64_t stream) {
   std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
@@ -639,7 +647,8 @@ class LirfPipeline {
     const std::string key = pipeline_detail::record_key(s);
     if (r.has(key)) {
       const ConfigRecord there = ConfigRecord::parse(r.get_string(key), r.where() + ", entry '" + key + "'");
-      if (const auto d = ConfigRecord::first_difference(stage_record(s), there)) return differs(d->key, d->there, d->here);
+      if (const auto d = ConfigRecord::first_difference(stage_record(s), there, pipeline_detail::neutral_fields))
+        return differs(d->key, d->there, d->here);
     } else if (s == Stage::vice && r.has("lirf/seed")) {
       const auto seed = static_cast<std::uint64_t>(r.get_int("lirf/seed"));
       if (seed != cfg_.seed) return differs("seed", to_text(seed), to_text(cfg_.seed));
