@@ -43,7 +43,8 @@ struct IrfRefreshConfig {
   bool warm_up = true;
   // Whether the outcomes of Verify-aware re-performs (TaskRewardConfig::retries) join the recent
   // outcomes too. Off, pi_R keeps learning on what pi_T does from a fresh start, as N came from
-  // pi_T^0's fresh starts; the re-performs' outcomes are still paid Eq. 2.
+  // pi_T^0's fresh starts, and `every` counts fresh starts only; the re-performs' outcomes are
+  // still paid Eq. 2.
   bool reperformed_outcomes = true;
 
   bool enabled() const { return every > 0; }
