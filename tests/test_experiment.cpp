@@ -142,8 +142,10 @@ TEST_CASE("experiment options are checked") {
 TEST_CASE("the option parser names the option and the value") {
   lirf::ExperimentOptions o;
   std::string out, lambdas;
+  std::vector<std::string> settings;
+  bool show_config = false;
   lirf::CommandLine cli("prog", "a test");
-  lirf::declare_experiment_options(cli, o, out, lambdas);
+  lirf::declare_experiment_options(cli, o, out, lambdas, settings, show_config);
   auto parse = [&](std::vector<const char*> args) {
     args.insert(args.begin(), "prog");
     return error_text([&] { cli.parse(static_cast<int>(args.size()), args.data()); });
@@ -161,6 +163,16 @@ TEST_CASE("the option parser names the option and the value") {
   CHECK(o.redo == lirf::Stage::irf);
   CHECK(o.verdict == lirf::IrfVerdict::final_frame);
   CHECK(o.lambda == 10.0);
+  // --set may be given more than once; every other option keeps its last value.
+  CHECK(parse({"--set", "lirf_steps=5", "--set", "task.batch_size=8", "--show-config"}) == "<no lirf::Error>");
+  CHECK(settings == std::vector<std::string>{"lirf_steps=5", "task.batch_size=8"});
+  CHECK(show_config);
+  CHECK(parse({"--set"}) == "prog: --set needs a value");
+  CHECK(error_text([] { lirf::split_setting("lirf_steps", "prog: --set"); }) ==
+        "prog: --set: a setting is key=value (e.g. lirf_task.train_freq=2) (got lirf_steps)");
+  CHECK(error_text([] { lirf::split_setting("=5", "prog: --set"); }) ==
+        "prog: --set: a setting is key=value (e.g. lirf_task.train_freq=2) (got =5)");
+  CHECK(lirf::split_setting("a.b=c=d", "w") == std::pair<std::string, std::string>{"a.b", "c=d"});
   CHECK(contains(error_text([] { lirf::parse_number_list("10,x", "prog", "--ablate-lambda"); }),
                  "--ablate-lambda needs a number (got x)"));
   CHECK(lirf::parse_number_list("10,100", "prog", "--ablate-lambda") == std::vector<double>{10, 100});
@@ -172,4 +184,77 @@ TEST_CASE("run_program turns every exception into one line and status 1") {
   CHECK(lirf::run_program("p", []() -> int { throw std::bad_alloc(); }) == 1);
   CHECK(lirf::run_program("p", []() -> int { throw std::runtime_error("boom"); }) == 1);
   CHECK(lirf::run_program("p", []() -> int { throw 42; }) == 1);
+}
+
+TEST_CASE("a setting reaches any field of the config by its record key, and every bad one is named") {
+  auto c = tiny_pipeline();
+  const std::string w = "prog: --set";
+  lirf::set_config_field(c, "lirf_steps", "1234", w);
+  lirf::set_config_field(c, "task.train_freq", "2", w);
+  lirf::set_config_field(c, "task_reward.judge.threshold", "0.25", w);
+  lirf::set_config_field(c, "task_reward.judge.verdict", "least", w);
+  lirf::set_config_field(c, "vice.classifier.mixup", "false", w);
+  lirf::set_config_field(c, "task.target_entropy", "-3.5", w);
+  lirf::set_config_field(c, "start", "from_scratch", w);
+  lirf::set_config_field(c, "task.threads", "2", w);  // same_results: settable, never recorded
+  CHECK(c.lirf_steps == 1234);
+  CHECK(c.task.train_freq == 2);
+  CHECK(c.probe.train_freq == 1);  // only the field named
+  CHECK(c.task_reward.judge.threshold == doctest::Approx(0.25));
+  CHECK(c.task_reward.judge.verdict == lirf::IrfVerdict::least);
+  CHECK_FALSE(c.vice.classifier.mixup);
+  CHECK(c.task.target_entropy == -3.5);
+  CHECK(c.start == lirf::LirfStart::from_scratch);
+  CHECK(c.task.threads == 2);
+
+  CHECK(error_text([&] { lirf::set_config_field(c, "batch_size", "8", w); }) ==
+        "prog: --set: no setting 'batch_size'; did you mean vice.classifier.batch_size, task.batch_size, "
+        "lirf_task.batch_size, probe.batch_size? (got 8)");
+  CHECK(error_text([&] { lirf::set_config_field(c, "nope", "8", w); }) ==
+        "prog: --set: no setting 'nope' (--show-config lists them) (got 8)");
+  CHECK(error_text([&] { lirf::set_config_field(c, "lirf_steps", "1e5", w); }) ==
+        "prog: --set: lirf_steps needs an integer (got 1e5)");
+  CHECK(error_text([&] { lirf::set_config_field(c, "task.auto_alpha", "yes", w); }) ==
+        "prog: --set: task.auto_alpha needs true or false (got yes)");
+  CHECK(error_text([&] { lirf::set_config_field(c, "start", "later", w); }) ==
+        "prog: --set: start needs one of fine_tune|from_scratch (got later)");
+  CHECK(error_text([&] { lirf::set_config_field(c, "task", "3", w); }) ==
+        "prog: --set: 'task' is a group of settings: set one of its fields (task.<field>) (got 3)");
+  // This config has no lirf_task, so stage 4 trains with `task`'s: lirf_task.* is that config
+  // under another name, and setting it would change stage 1 as well.
+  CHECK(error_text([&] { lirf::set_config_field(c, "lirf_task.batch_size", "8", w); }) ==
+        "prog: --set: 'lirf_task' is not a config of its own here: it stands for 'task' (set task.<field>, which "
+        "changes both) (got lirf_task.batch_size)");
+  c.lirf_task = c.task;
+  lirf::set_config_field(c, "lirf_task.batch_size", "8", w);
+  CHECK(c.lirf_task->batch_size == 8);
+  CHECK(c.task.batch_size != 8);
+  // Every line of the config's record (lirf_task now its own) reads back as a setting and changes nothing.
+  const lirf::ConfigRecord before = lirf::config_record(c);
+  REQUIRE(before.lines().size() > 40);
+  auto copy = c;
+  for (const auto& l : before.lines()) lirf::set_config_field(copy, l.key, l.value, w);
+  CHECK(lirf::config_record(copy).text() == before.text());
+}
+
+TEST_CASE("settings apply after the options, are recorded in results.json and checked on resume") {
+  TempDir dir("experiment_settings");
+  auto o = options(dir.path);
+  o.until = lirf::Stage::vice;
+  o.settings = {{"vice_steps", "100"}, {"task.batch_size", "16"}};
+  o.scale = 0.5;  // scales the task's budgets, not a setting's
+  const auto cfg = lirf::experiment_config<MiniDoorTask>(o);
+  CHECK(cfg.vice_steps == 100);
+  CHECK(cfg.irf_steps == lirf::scaled(tiny_pipeline().irf_steps, 0.5));
+  CHECK(cfg.task.batch_size == 16);
+  lirf::run_experiment<MiniDoorTask>(o);
+  CHECK(contains(bytes(dir.path / "results.json"), "\"set.vice_steps\": \"100\""));
+  // The checkpoint records the whole config, so another value of a setting is another run.
+  o.settings[1].second = "8";
+  CHECK(contains(error_text([&] { lirf::run_experiment<MiniDoorTask>(o); }), "task.batch_size"));
+  o.settings = {{"seed", "3"}};
+  CHECK(contains(error_text([&] { o.validate(); }), "the seed is set by the seed option"));
+  o.settings = {{"task.batch_size", "0"}};
+  o.fresh = true;
+  CHECK(contains(error_text([&] { lirf::experiment_config<MiniDoorTask>(o); }), "batch_size must be positive"));
 }

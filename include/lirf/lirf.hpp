@@ -7,6 +7,7 @@
 #include "lirf/io/checkpoint.hpp"
 #include "lirf/io/cli.hpp"
 #include "lirf/io/config_record.hpp"
+#include "lirf/io/config_setting.hpp"
 #include "lirf/io/csv.hpp"
 #include "lirf/io/parse.hpp"
 #include "lirf/io/progress.hpp"

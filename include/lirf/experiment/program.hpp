@@ -30,8 +30,9 @@ inline std::vector<double> parse_number_list(const std::string& text, const std:
 }
 
 // Declares the protocol's options on `cli`, writing into `o`; `out` and `lambdas` receive the
-// texts of --out and --ablate-lambda.
-inline void declare_experiment_options(CommandLine& cli, ExperimentOptions& o, std::string& out, std::string& lambdas) {
+// texts of --out and --ablate-lambda, `settings` those of --set, `show_config` --show-config.
+inline void declare_experiment_options(CommandLine& cli, ExperimentOptions& o, std::string& out, std::string& lambdas,
+                                       std::vector<std::string>& settings, bool& show_config) {
   cli.option("--seed", o.seed, "the run's seed; every stream derives from it", at_least<std::uint64_t>(0));
   cli.option("--out", out, "the run directory: checkpoint, curves.csv, results.md, results.json, times.json");
   cli.flag("--fresh", o.fresh, "ignore an existing checkpoint and start over");
@@ -53,6 +54,10 @@ inline void declare_experiment_options(CommandLine& cli, ExperimentOptions& o, s
              {{"least", std::optional(IrfVerdict::least)}, {"final", std::optional(IrfVerdict::final_frame)}},
              "D* is the least D over pi_R's frames, or D(o*) as in the paper (default: the task's)");
   cli.option("--ablate-lambda", lambdas, "comma-separated lambdas: stage 4 again for each (e.g. 10,100,1000,10000)");
+  cli.repeated("--set", "KEY=VALUE", settings,
+               "set any field of the config by its key in --show-config (e.g. lirf_task.train_freq=2); "
+               "applied last, not scaled by --scale");
+  cli.flag("--show-config", show_config, "print the config these options give, one key=value a line, and stop");
 }
 
 template <ExperimentTask Task>
@@ -62,11 +67,18 @@ int experiment_main(int argc, char** argv, const std::string& summary, const std
     ExperimentOptions o;
     o.commit = commit;
     std::string out = name + "_out", lambdas;
+    std::vector<std::string> settings;
+    bool show_config = false;
     CommandLine cli(name, summary);
-    declare_experiment_options(cli, o, out, lambdas);
+    declare_experiment_options(cli, o, out, lambdas, settings, show_config);
     if (!cli.parse(argc, argv)) return 0;
     o.out = out;
     if (!lambdas.empty()) o.lambdas = parse_number_list(lambdas, name, "--ablate-lambda");
+    for (const std::string& s : settings) o.settings.push_back(split_setting(s, "--set"));
+    if (show_config) {
+      std::fputs(config_record(experiment_config<Task>(o)).text().c_str(), stdout);
+      return 0;
+    }
     const ExperimentResults r = run_experiment<Task>(o);
     std::printf("%s\n%s\n", results_markdown(r).c_str(), summary_line(r).c_str());
     return 0;

@@ -50,6 +50,7 @@
 #include "lirf/core/random.hpp"
 #include "lirf/experiment/results.hpp"
 #include "lirf/experiment/replays.hpp"
+#include "lirf/io/config_setting.hpp"
 #include "lirf/io/csv.hpp"
 #include "lirf/io/progress.hpp"
 #include "lirf/io/text_file.hpp"
@@ -77,6 +78,10 @@ struct ExperimentOptions {
   // Overrides of the task's own settings, for any world: Eq. 2's lambda and the verdict D*.
   std::optional<double> lambda;
   std::optional<IrfVerdict> verdict;
+  // Any other field of the task's config, by its record key (`--set lirf_task.train_freq=2`;
+  // io/config_setting.hpp), applied after everything above, in the order given. A value is taken
+  // as it is: a budget set here is not multiplied by `scale`.
+  std::vector<std::pair<std::string, std::string>> settings;
   std::string commit = "unknown";  // recorded in results.json
 
   void validate() const {
@@ -90,6 +95,11 @@ struct ExperimentOptions {
     if (lambda) require(std::isfinite(*lambda) && *lambda >= 0, w, "lambda must be finite and >= 0", *lambda);
     for (double l : lambdas) require(std::isfinite(l) && l >= 0, w, "every lambda must be finite and >= 0", l);
     require(lambdas.empty() || !out.empty(), w, "a lambda ablation needs a run directory (out)", lambdas.size());
+    for (const auto& [key, value] : settings) {
+      if (key.empty() || key.find_first_of("=\n\r") != std::string::npos)
+        throw Error(w, "a setting's key must be non-empty and hold no '=' or line break", key);
+      if (key == "seed") throw Error(w, "the seed is set by the seed option (--seed), not as a setting", value);
+    }
   }
 };
 
@@ -214,9 +224,28 @@ std::vector<std::pair<std::string, std::string>> describe(const Cfg& c, const Ex
     put("probe.buffer_size", c.probe.buffer_size);
   }
   put("episodes", o.episodes);
+  for (const auto& [key, value] : o.settings) d.emplace_back("set." + key, value);
   return d;
 }
 }  // namespace experiment_detail
+
+// The config a run of Task with these options trains with: the task's own for the options
+// (budgets at opt.scale), then the seed, --lambda, --verdict, --threads and the settings.
+template <ExperimentTask Task>
+typename Task::Pipeline::Config experiment_config(const ExperimentOptions& opt) {
+  opt.validate();
+  typename Task::Pipeline::Config cfg = Task::config(opt);
+  cfg.seed = opt.seed;
+  if (opt.lambda) cfg.task_reward.lambda = *opt.lambda;
+  if (opt.verdict) cfg.task_reward.judge.verdict = *opt.verdict;
+  if constexpr (requires { cfg.task.threads; cfg.probe.threads; }) {
+    cfg.task.threads = cfg.probe.threads = opt.threads;
+    if (cfg.lirf_task) cfg.lirf_task->threads = opt.threads;
+  }
+  for (const auto& [key, value] : opt.settings) set_config_field(cfg, key, value, "--set");
+  cfg.validate();
+  return cfg;
+}
 
 template <ExperimentTask Task>
 ExperimentResults run_experiment(const ExperimentOptions& opt) {
@@ -228,14 +257,7 @@ ExperimentResults run_experiment(const ExperimentOptions& opt) {
   const std::string name(Task::name);
   const auto t0 = std::chrono::steady_clock::now();
 
-  Config cfg = Task::config(opt);
-  cfg.seed = opt.seed;
-  if (opt.lambda) cfg.task_reward.lambda = *opt.lambda;
-  if (opt.verdict) cfg.task_reward.judge.verdict = *opt.verdict;
-  if constexpr (requires { cfg.task.threads; cfg.probe.threads; }) {
-    cfg.task.threads = cfg.probe.threads = opt.threads;
-    if (cfg.lirf_task) cfg.lirf_task->threads = opt.threads;
-  }
+  const Config cfg = experiment_config<Task>(opt);
   const bool writes = !opt.out.empty();
   const std::filesystem::path ckpt = writes ? opt.out / (name + ".ckpt") : std::filesystem::path();
   if (writes) {

@@ -91,6 +91,13 @@ class CommandLine {
         });
   }
 
+  // Text that may be given more than once: each occurrence is appended to `target`, in order.
+  void repeated(std::string name, std::string metavar, std::vector<std::string>& target, std::string help) {
+    if (metavar.empty()) throw Error(program_, "option " + name + " needs a metavar", "");
+    add(std::move(name), std::move(metavar), std::move(help) + " (may be given more than once)",
+        [&target](const std::string&, const std::string& text) { target.push_back(text); });
+  }
+
   // One of named values, e.g. {{"least", IrfVerdict::least}, {"final", IrfVerdict::final_frame}}.
   template <class T>
   void choice(std::string name, T& target, std::vector<std::pair<std::string, T>> values, std::string help) {
@@ -118,7 +125,7 @@ class CommandLine {
 
   // Fills the declared targets from argv. Returns false if --help was given (the usage is then
   // printed on stdout and nothing else is parsed); throws lirf::Error on anything it does not
-  // know or cannot take. An option given twice keeps its last value.
+  // know or cannot take. An option given twice keeps its last value, but for a repeated() one.
   bool parse(int argc, const char* const* argv) {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
