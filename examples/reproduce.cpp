@@ -136,6 +136,7 @@ void dry_run(const lirf::SweepGrid& g, const std::vector<lirf::SweepCell>& cells
 int reproduce(int argc, char** argv, const World& world, bool& gathered) {
   std::string grid_file, worlds, methods, seeds, scale, lambda, ablate, episodes, cell, report;
   std::string out = "runs", bin;
+  std::vector<std::string> variants;
   bool dry = false, no_plots = false;
   double fit_hours = 0;
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -149,6 +150,9 @@ int reproduce(int argc, char** argv, const World& world, bool& gathered) {
   cli.option("--scale", scale, "budget scales, an axis, e.g. 0.25,1 (default 1)");
   cli.option("--lambda", lambda, "Eq. 2's lambdas, an axis (default: the task's)");
   cli.option("--ablate-lambda", ablate, "the lambda table: --ablate-lambda in every cell, e.g. 10,100,1000,10000");
+  cli.repeated("--variant", "TEXT", variants,
+               "an axis of settings: 'KEY=VALUE KEY=VALUE' passed to each cell as --set (or default); "
+               "replaces the grid file's variants");
   cli.option("--episodes", episodes, "evaluation episodes per method (default 100)");
   cli.option("--out", out, "the sweep's root: one run directory per cell");
   cli.option("--jobs", jobs, "cells run at a time by this process (default: the cores; 1 per MPI rank)",
@@ -177,6 +181,8 @@ int reproduce(int argc, char** argv, const World& world, bool& gathered) {
                                    {"scale", &scale}, {"lambda", &lambda}, {"ablate-lambda", &ablate},
                                    {"episodes", &episodes}})
     if (!value->empty()) lirf::set_grid_key(g, key, *value);
+  if (!variants.empty()) g.variants.clear();
+  for (const std::string& v : variants) lirf::set_grid_key(g, "variant", v);
   const std::vector<lirf::SweepCell> cells = g.cells();
   const fs::path root = out;
   if (dry) {

@@ -124,6 +124,42 @@ TEST_CASE("sweep grid: cells are world, scale, lambda, seed in order, each with 
   CHECK_THROWS_AS(none.cells(), lirf::Error);
 }
 
+TEST_CASE("sweep grid: a variant is an axis of --set settings, with its own directory, and bad ones are named") {
+  lirf::SweepGrid g;
+  lirf::read_grid_text(g,
+                       "worlds = door_locking\nseeds = 1-2\nvariant = default\n"
+                       "variant = lirf_task.train_freq=2 lirf_steps=1600000\n",
+                       "g");
+  const auto cells = g.cells();
+  REQUIRE(cells.size() == 4);
+  CHECK(cells[1].dir == fs::path("door_locking/scale-1/seed-0002"));
+  CHECK(cells[2].dir == fs::path("door_locking/scale-1_set-lirf_task.train_freq=2+lirf_steps=1600000/seed-0001"));
+  const auto args = g.arguments(cells[3], "runs");
+  const std::vector<std::string> expected{
+      "--out",   "runs/door_locking/scale-1_set-lirf_task.train_freq=2+lirf_steps=1600000/seed-0002",
+      "--seed",  "2",
+      "--scale", "1",
+      "--threads", "1",
+      "--episodes", "100",
+      "--set",   "lirf_task.train_freq=2",
+      "--set",   "lirf_steps=1600000"};
+  CHECK(args == expected);
+  lirf::SweepGrid back;
+  lirf::read_grid_text(back, lirf::grid_text(g), "back");
+  CHECK(lirf::grid_text(back) == lirf::grid_text(g));
+  CHECK(back.variants == g.variants);
+
+  CHECK(contains(grid_error("variant", "lirf_steps"), "every item is KEY=VALUE (a --set of the program), or default (got lirf_steps)"));
+  CHECK(contains(grid_error("variant", "lirf_steps=1e+06"), "a value holds only"));
+  CHECK(contains(grid_error("variant", "Task.x=1"), "a key holds only"));
+  CHECK(contains(grid_error("variant", "a=1 a=2"), "a key given twice (got a=2)"));
+  CHECK(contains(grid_error("variant", "default a=1"), "default holds no settings"));
+  CHECK(contains(grid_error("variant", "  "), "no settings"));
+  lirf::SweepGrid twice;
+  lirf::set_grid_key(twice, "variant", "a=1");
+  CHECK_THROWS_WITH_AS(lirf::set_grid_key(twice, "variant", "a=1"), doctest::Contains("given twice"), lirf::Error);
+}
+
 TEST_CASE("sweep: a cell is finished only when results.json holds every method asked for") {
   TempDir tmp("sweep_state");
   lirf::SweepGrid g;

@@ -1,6 +1,8 @@
 #pragma once
 // SweepGrid: the runs a reproduction is made of, worlds x option values x seeds, and the cells
-// it expands into. A cell is one run of one experiment program: (world, scale, lambda, seed).
+// it expands into. A cell is one run of one experiment program: (world, scale, lambda, variant,
+// seed), a variant being a set of the program's --set settings (`variant = lirf_task.train_freq=2
+// lirf_steps=1600000`; each variant line adds one, `default` is the program's own config).
 // Methods are not an axis: one protocol run measures VICE, LIRF and LIRF+Verify together and
 // adds each baseline on a random stream of its own (protocol.hpp), so asking for GAIfO changes no
 // other figure; a method is a column every cell of the grid fills, and a cell that lacks one is
@@ -14,9 +16,10 @@
 // which cells are still missing. Every bad item is a lirf::Error naming the key and the item.
 //
 // Cell directories: ROOT/<world>/<options>/seed-0001, <options> being "scale-0.25" plus
-// "_lambda-100" and "_episodes-10" when those differ from the program's defaults. Cells are
-// ordered world, then scale, then lambda, then seed; a cell's index in that order is what a
-// SLURM array task or an MPI rank is given.
+// "_lambda-100" and "_episodes-10" when those differ from the program's defaults, and
+// "_set-KEY=VALUE+KEY=VALUE" for a variant other than the default. Cells are ordered world, then
+// scale, then lambda, then variant, then seed; a cell's index in that order is what a SLURM
+// array task or an MPI rank is given.
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -56,11 +59,15 @@ inline constexpr SweepMethod sweep_methods[] = {
     {"gaifo", "--gaifo", 0.8}, {"manual_irf", "--manual-irf", 0.5}, {"gt_state", "--gt", 0.8}};
 inline constexpr double lambda_ablation_cost = 0.6;  // stage 4 again, per lambda
 
+// A variant: settings passed to the program as --set KEY=VALUE, in order (empty: its defaults).
+using SweepVariant = std::vector<std::pair<std::string, std::string>>;
+
 struct SweepCell {
   std::size_t index = 0;
   std::string world;
   double scale = 1;
   std::optional<double> lambda;
+  SweepVariant settings;
   std::uint64_t seed = 1;
   std::filesystem::path dir;  // relative to the sweep's root
   // The world's columns: the grid's, or its section's.
@@ -75,6 +82,7 @@ struct SweepGrid {
   std::vector<double> scales{1};
   std::vector<double> lambdas;          // Eq. 2's lambda as an axis; empty: the task's own
   std::vector<double> ablate_lambdas;   // --ablate-lambda in every cell (the lambda table)
+  std::vector<SweepVariant> variants;   // an axis of --set settings; empty: the defaults alone
   int episodes = 100;
   // A grid file's [world] sections: that world's methods and ablation, in place of the above.
   struct WorldSettings {
@@ -156,6 +164,37 @@ inline std::vector<double> parse_grid_numbers(const std::string& text, const std
   return out;
 }
 
+// "lirf_task.train_freq=2 lirf_steps=1600000" -> its settings; "default" -> none. Keys are
+// lower-case record keys, values numbers or names, so that a variant names its directory
+// unambiguously ('+' joins its settings there: write 1e6, not 1e+06).
+inline SweepVariant parse_variant(const std::string& text) {
+  SweepVariant v;
+  std::istringstream in(text);
+  std::string item;
+  bool is_default = false;
+  while (in >> item) {
+    if (item == "default") {
+      is_default = true;
+      continue;
+    }
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
+      throw Error("sweep grid", "variant: every item is KEY=VALUE (a --set of the program), or default", item);
+    const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
+    if (key.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_.") != std::string::npos)
+      throw Error("sweep grid", "variant: a key holds only a-z, 0-9, '_' and '.'", item);
+    if (value.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_.-") !=
+        std::string::npos)
+      throw Error("sweep grid", "variant: a value holds only letters, digits, '_', '.' and '-'", item);
+    for (const auto& [k, old] : v)
+      if (k == key) throw Error("sweep grid", "variant: a key given twice", item);
+    v.emplace_back(key, value);
+  }
+  if (is_default && !v.empty()) throw Error("sweep grid", "variant: default holds no settings", text);
+  if (!is_default && v.empty()) throw Error("sweep grid", "variant: no settings (write default for the defaults)", text);
+  return v;
+}
+
 inline const SweepWorld* find_sweep_world(std::string_view name) {
   for (const SweepWorld& w : sweep_worlds)
     if (w.name == name) return &w;
@@ -216,12 +255,18 @@ inline void set_grid_key(SweepGrid& g, const std::string& key, const std::string
     g.lambdas = parse_grid_numbers(value, key, 0, 1e12);
   } else if (key == "ablate-lambda") {
     g.ablate_lambdas = parse_grid_numbers(value, key, 0, 1e12);
+  } else if (key == "variant") {
+    SweepVariant v = parse_variant(value);
+    if (std::find(g.variants.begin(), g.variants.end(), v) != g.variants.end())
+      throw Error("sweep grid", "variant: given twice", value);
+    g.variants.push_back(std::move(v));
   } else if (key == "episodes") {
     const int e = parse_number<int>(value, "sweep grid", "episodes");
     if (e < 1 || e > 100'000) throw Error("sweep grid", "episodes must be in [1, 100000]", value);
     g.episodes = e;
   } else {
-    throw Error("sweep grid", "unknown key (worlds, methods, seeds, scale, lambda, ablate-lambda, episodes)", key);
+    throw Error("sweep grid", "unknown key (worlds, methods, seeds, scale, lambda, ablate-lambda, variant, episodes)",
+                key);
   }
 }
 
@@ -276,6 +321,17 @@ inline std::string grid_text(const SweepGrid& g) {
   t += "scale = " + join(g.scales, num) + "\n";
   if (!g.lambdas.empty()) t += "lambda = " + join(g.lambdas, num) + "\n";
   if (!g.ablate_lambdas.empty()) t += "ablate-lambda = " + join(g.ablate_lambdas, num) + "\n";
+  for (const SweepVariant& v : g.variants) {
+    t += "variant =";
+    if (v.empty()) t += " default";
+    for (const auto& [key, value] : v) {
+      t += ' ';
+      t += key;
+      t += '=';
+      t += value;
+    }
+    t += '\n';
+  }
   t += "episodes = " + std::to_string(g.episodes) + "\n";
   for (const auto& [world, w] : g.per_world) {
     t += "[" + world + "]\n";
@@ -286,10 +342,17 @@ inline std::string grid_text(const SweepGrid& g) {
 }
 
 // The options part of a cell's directory name.
-inline std::string cell_options_name(double scale, const std::optional<double>& lambda, int episodes) {
+inline std::string cell_options_name(double scale, const std::optional<double>& lambda, int episodes,
+                                     const SweepVariant& settings = {}) {
   std::string s = "scale-" + grid_detail::number_text(scale);
   if (lambda) s += "_lambda-" + grid_detail::number_text(*lambda);
   if (episodes != 100) s += "_episodes-" + std::to_string(episodes);
+  for (std::size_t i = 0; i < settings.size(); ++i) {
+    s += i == 0 ? "_set-" : "+";
+    s += settings[i].first;
+    s += '=';
+    s += settings[i].second;
+  }
   return s;
 }
 
@@ -301,26 +364,29 @@ inline std::vector<SweepCell> SweepGrid::cells() const {
   std::vector<std::optional<double>> lambda_axis;
   if (lambdas.empty()) lambda_axis.emplace_back();
   for (double l : lambdas) lambda_axis.emplace_back(l);
+  const std::vector<SweepVariant> variant_axis = variants.empty() ? std::vector<SweepVariant>(1) : variants;
   std::vector<SweepCell> out;
   for (const std::string& w : worlds)
     for (double scale : scales)
       for (const auto& lambda : lambda_axis)
-        for (std::uint64_t seed : seeds) {
-          SweepCell c;
-          c.index = out.size();
-          c.world = w;
-          c.scale = scale;
-          c.lambda = lambda;
-          c.seed = seed;
-          char s[32];
-          std::snprintf(s, sizeof s, "seed-%04llu", static_cast<unsigned long long>(seed));
-          c.dir = std::filesystem::path(w) / cell_options_name(scale, lambda, episodes) / s;
-          const auto own = per_world.find(w);
-          c.methods = own != per_world.end() && own->second.methods ? *own->second.methods : methods;
-          c.ablate_lambdas =
-              own != per_world.end() && own->second.ablate_lambdas ? *own->second.ablate_lambdas : ablate_lambdas;
-          out.push_back(std::move(c));
-        }
+        for (const SweepVariant& variant : variant_axis)
+          for (std::uint64_t seed : seeds) {
+            SweepCell c;
+            c.index = out.size();
+            c.world = w;
+            c.scale = scale;
+            c.lambda = lambda;
+            c.settings = variant;
+            c.seed = seed;
+            char s[32];
+            std::snprintf(s, sizeof s, "seed-%04llu", static_cast<unsigned long long>(seed));
+            c.dir = std::filesystem::path(w) / cell_options_name(scale, lambda, episodes, variant) / s;
+            const auto own = per_world.find(w);
+            c.methods = own != per_world.end() && own->second.methods ? *own->second.methods : methods;
+            c.ablate_lambdas =
+                own != per_world.end() && own->second.ablate_lambdas ? *own->second.ablate_lambdas : ablate_lambdas;
+            out.push_back(std::move(c));
+          }
   return out;
 }
 
@@ -330,6 +396,13 @@ inline std::vector<std::string> SweepGrid::arguments(const SweepCell& c, const s
                              "--scale",   number_text(c.scale),    "--threads",  "1",
                              "--episodes", std::to_string(episodes)};
   if (c.lambda) a.insert(a.end(), {"--lambda", number_text(*c.lambda)});
+  for (const auto& [key, value] : c.settings) {
+    a.emplace_back("--set");
+    std::string kv = key;
+    kv += '=';
+    kv += value;
+    a.push_back(std::move(kv));
+  }
   for (const std::string& m : c.methods)
     if (const SweepMethod* k = find_sweep_method(m); k && !k->flag.empty()) a.emplace_back(k->flag);
   if (!c.ablate_lambdas.empty()) {
