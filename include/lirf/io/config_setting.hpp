@@ -127,7 +127,11 @@ struct Setter {
       field = parse_number<T>(text, where, k);
     } else if constexpr (record_detail::NamedEnum<T>) {
       // Scoped enums have a fixed underlying type, so every value of it is a valid T; the
-      // names are found by trying the first few, as the bundled enums have a handful each.
+      // names are found by trying the first few, as the bundled enums have a handful each. An
+      // unscoped enum without a fixed type has no such guarantee, so it is refused.
+      static_assert(!std::is_convertible_v<T, std::underlying_type_t<T>>,
+                    "a config field of an enum type with enum_name() must be a scoped enum (enum class) to be "
+                    "settable by name (lirf/io/config_setting.hpp)");
       std::string names;
       for (int i = 0; i < 64; ++i) {
         const T candidate = static_cast<T>(i);
