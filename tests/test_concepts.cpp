@@ -191,11 +191,15 @@ TEST_CASE("AttemptFeature counts the re-performs since the last reset, up to its
   auto o = env.reset(rng);
   CHECK(o[4] == 0);
   CHECK(env.base().attempt() == 0);
+  // Verify begins its first perform with resume() right after the reset: still a first try.
+  CHECK(env.resume(rng)[4] == 0);
   env.step(lirf::Vec<1>(1));
   o = env.resume(rng);
   CHECK(o == lirf::Vec<6>(1, 1, 1, 1, 0.5f, 1));  // history refilled, first re-perform, clock restarted
+  CHECK(env.resume(rng)[4] == 0.5f);  // no task step since: no new attempt
   CHECK(env.step(lirf::Vec<1>(1)).observation[4] == 0.5f);
   CHECK(env.resume(rng)[4] == 1);
+  env.step(lirf::Vec<1>(1));
   CHECK(env.resume(rng)[4] == 1);  // capped at 2 of 2
   CHECK(env.base().attempt() == 2);
   // restore() moves the world (a probe episode, or putting it back after one): still a re-perform.

@@ -1,7 +1,10 @@
 #pragma once
 // AttemptFeature<Env, Cap>: the observation gains one entry, how many times in a row the episode
 // was begun again from the world as it is: min(a, Cap) / Cap, where a is the number of resume()
-// calls since the last reset(). A fresh start reads 0; the first re-perform 1/Cap.
+// calls since the last reset() that followed a step() of the task policy. A fresh start reads 0;
+// the first re-perform 1/Cap. A resume() with no task step since the last reset() or resume()
+// begins no new attempt: Verify (reward/verify.hpp) starts every perform with resume(), its
+// first one too, right after the caller's reset(), and that first perform is a first try.
 //
 // Why: LIRF+Verify (Alg. 2) re-performs the task policy from the world as the probe left it
 // whenever the verdict is "not yet". A memoryless pi_T on a world whose failure looks like a
@@ -39,20 +42,24 @@ class AttemptFeature {
 
   Observation reset(Rng& rng) {
     attempt_ = 0;
+    acted_ = false;
     return with_attempt(env_.reset(rng));
   }
 
   Step<Observation> step(const Action& a) {
     const Step<typename Env::Observation> s = env_.step(a);
+    acted_ = true;
     return {with_attempt(s.observation), s.reward, s.terminal};
   }
 
   Observation observe() const { return with_attempt(env_.observe()); }
 
-  // Another attempt from the world as it is (lirf::resume): the count goes up.
+  // Another attempt from the world as it is (lirf::resume): the count goes up if the task
+  // policy has acted since the last reset() or resume().
   Observation resume(Rng& rng) {
     const auto o = lirf::resume(env_, rng);
-    attempt_ = std::min(attempt_ + 1, Cap);
+    if (acted_) attempt_ = std::min(attempt_ + 1, Cap);
+    acted_ = false;
     return with_attempt(o);
   }
   int attempt() const { return attempt_; }  // 0 on a fresh start, at most Cap
@@ -80,6 +87,7 @@ class AttemptFeature {
 
   Env env_;
   int attempt_ = 0;
+  bool acted_ = false;  // a task step since the last reset() or resume()
 };
 
 }  // namespace lirf
