@@ -107,6 +107,37 @@ TEST_CASE("Adam minimises a quadratic and applies bias correction on the first s
   CHECK_THROWS_AS(lirf::Adam(4, {.beta1 = 1.0}), lirf::Error);
 }
 
+TEST_CASE("Adam split into two halves gives the one-pass numbers, whichever half runs first") {
+  // Sizes below, at and around the SIMD width, so the split meets packets and the scalar tail.
+  for (int n : {1, 3, 4, 7, 8, 9, 16, 17, 31, 33, 100, 129}) {
+    CAPTURE(n);
+    lirf::Rng rng(static_cast<std::uint64_t>(n));
+    const lirf::AdamConfig cfg{.lr = 1e-2, .weight_decay = 1e-3};
+    lirf::Vector p0(n);
+    for (int i = 0; i < n; ++i) p0[i] = static_cast<float>(rng.normal());
+    lirf::Vector one = p0, two = p0;
+    lirf::Adam a(n, cfg), b(n, cfg);
+    int halves_run = 0;
+    auto reversed = [&](auto&& f0, auto&& f1) {
+      f1();
+      f0();
+      ++halves_run;
+    };
+    for (int it = 0; it < 5; ++it) {
+      lirf::Vector g(n);
+      for (int i = 0; i < n; ++i) g[i] = static_cast<float>(rng.normal());
+      a.step(one, g);
+      b.step(two, g, reversed);
+    }
+    CHECK(halves_run == 5);
+    CHECK(one == two);
+    CHECK(a.first_moment() == b.first_moment());
+    CHECK(a.second_moment() == b.second_moment());
+    CHECK(b.steps() == 5);
+    CHECK(one != p0);
+  }
+}
+
 TEST_CASE("polyak_update moves the target by tau toward the online parameters") {
   lirf::Vector t = lirf::Vector::Zero(3), o = lirf::Vector::Ones(3);
   lirf::polyak_update(t, o, 0.25f);

@@ -1,6 +1,7 @@
 #pragma once
 // Adam with bias correction (Kingma & Ba 2015), laid out as PyTorch computes it so that
 // hyperparameters carry over: p -= lr/(1-b1^t) * m / (sqrt(v)/sqrt(1-b2^t) + eps).
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -43,41 +44,36 @@ class Adam {
 
   // One step on `params` (a network's params(), or any Vector) given the gradient `grad`.
   void step(Eigen::Ref<Vector> params, const Vector& grad) {
+    step(params, grad, [](auto&& f0, auto&& f1) {
+      f0();
+      f1();
+    });
+  }
+  // The same, with the elements split into two ranges that `halves(f0, f1)` may run side by side
+  // (Sac's lanes). The split falls on a whole SIMD packet, so every element takes the same
+  // instructions as in one pass and the numbers do not depend on how the halves are run.
+  template <class Halves> void step(Eigen::Ref<Vector> params, const Vector& grad, const Halves& halves) {
     if (params.size() != m_.size() || grad.size() != m_.size())
       throw Error("Adam::step", "parameter or gradient size differs from the optimiser's " + to_text(m_.size()),
                   to_text(params.size()) + " and " + to_text(grad.size()));
     if (t_ == std::numeric_limits<std::int64_t>::max())
       throw Error("Adam::step", "step count would overflow", to_text(t_));
     ++t_;
-    const auto b1 = static_cast<Scalar>(cfg_.beta1), b2 = static_cast<Scalar>(cfg_.beta2);
-    const auto c1 = 1 - b1, c2 = 1 - b2;
-    const auto wd = static_cast<Scalar>(cfg_.weight_decay);
-    const auto step_size = static_cast<Scalar>(cfg_.lr / (1.0 - std::pow(cfg_.beta1, double(t_))));
-    const auto inv_root_c2 = static_cast<Scalar>(1.0 / std::sqrt(1.0 - std::pow(cfg_.beta2, double(t_))));
-    const auto eps = static_cast<Scalar>(cfg_.eps);
-    Scalar* p = params.data();
-    Scalar* m = m_.data();
-    Scalar* v = v_.data();
-    const Scalar* g = grad.data();
+    Step s;
+    s.b1 = static_cast<Scalar>(cfg_.beta1);
+    s.b2 = static_cast<Scalar>(cfg_.beta2);
+    s.c1 = 1 - s.b1;
+    s.c2 = 1 - s.b2;
+    s.wd = static_cast<Scalar>(cfg_.weight_decay);
+    s.decay = cfg_.weight_decay > 0;
+    s.step_size = static_cast<Scalar>(cfg_.lr / (1.0 - std::pow(cfg_.beta1, double(t_))));
+    s.inv_root_c2 = static_cast<Scalar>(1.0 / std::sqrt(1.0 - std::pow(cfg_.beta2, double(t_))));
+    s.eps = static_cast<Scalar>(cfg_.eps);
     const Eigen::Index n = m_.size();
-    // One pass over the four vectors (Eigen expressions would make three), in SIMD packets
-    // and then a scalar tail. (A plain loop does not vectorise: std::sqrt may set errno.)
-    namespace ei = Eigen::internal;
-    using P = gemm::Packet;
-    constexpr int w = gemm::width;
-    Eigen::Index i = 0;
-    for (; i + w <= n; i += w) {
-      P gi = ei::ploadu<P>(g + i);
-      if (cfg_.weight_decay > 0) gi = ei::pmadd(ei::pset1<P>(wd), ei::ploadu<P>(p + i), gi);
-      P mi = ei::ploadu<P>(m + i), vi = ei::ploadu<P>(v + i), pi = ei::ploadu<P>(p + i);
-      update(pi, mi, vi, gi, b1, c1, b2, c2, step_size, inv_root_c2, eps);
-      ei::pstoreu(p + i, pi); ei::pstoreu(m + i, mi); ei::pstoreu(v + i, vi);
-    }
-    for (; i < n; ++i) {
-      Scalar gi = g[i];
-      if (cfg_.weight_decay > 0) gi = ei::pmadd(wd, p[i], gi);
-      update(p[i], m[i], v[i], gi, b1, c1, b2, c2, step_size, inv_root_c2, eps);
-    }
+    const Eigen::Index mid = std::min(n, (n / 2 + gemm::width - 1) / gemm::width * gemm::width);
+    Scalar* p = params.data();
+    const Scalar* g = grad.data();
+    halves([&] { apply(s, p, g, 0, mid, n); }, [&] { apply(s, p, g, mid, n, n); });
   }
 
   const AdamConfig& config() const { return cfg_; }
@@ -104,15 +100,45 @@ class Adam {
   }
 
  private:
+  // The constants of one step.
+  struct Step {
+    Scalar b1, c1, b2, c2, wd, step_size, inv_root_c2, eps;
+    bool decay;
+  };
+
+  // Elements [begin, end) of n: whole SIMD packets while a packet fits before n (one pass over the
+  // four vectors; Eigen expressions would make three), then the scalar tail. A plain loop does not
+  // vectorise: std::sqrt may set errno. `begin` is a multiple of the packet width.
+  void apply(const Step& s, Scalar* p, const Scalar* g, Eigen::Index begin, Eigen::Index end, Eigen::Index n) {
+    namespace ei = Eigen::internal;
+    using P = gemm::Packet;
+    constexpr int w = gemm::width;
+    Scalar* m = m_.data();
+    Scalar* v = v_.data();
+    const Eigen::Index packets_end = std::min(end, n / w * w);
+    Eigen::Index i = begin;
+    for (; i + w <= packets_end; i += w) {
+      P gi = ei::ploadu<P>(g + i);
+      if (s.decay) gi = ei::pmadd(ei::pset1<P>(s.wd), ei::ploadu<P>(p + i), gi);
+      P mi = ei::ploadu<P>(m + i), vi = ei::ploadu<P>(v + i), pi = ei::ploadu<P>(p + i);
+      update(pi, mi, vi, gi, s);
+      ei::pstoreu(p + i, pi); ei::pstoreu(m + i, mi); ei::pstoreu(v + i, vi);
+    }
+    for (; i < end; ++i) {
+      Scalar gi = g[i];
+      if (s.decay) gi = ei::pmadd(s.wd, p[i], gi);
+      update(p[i], m[i], v[i], gi, s);
+    }
+  }
+
   template <class P>
-  static void update(P& p, P& m, P& v, const P& g, Scalar b1, Scalar c1, Scalar b2, Scalar c2,
-                     Scalar step_size, Scalar inv_root_c2, Scalar eps) {
+  static void update(P& p, P& m, P& v, const P& g, const Step& s) {
     namespace ei = Eigen::internal;
     const auto k = [](Scalar x) { return ei::pset1<P>(x); };
-    m = ei::padd(ei::pmul(k(b1), m), ei::pmul(k(c1), g));
-    v = ei::padd(ei::pmul(k(b2), v), ei::pmul(k(c2), ei::pmul(g, g)));
-    const P denom = ei::padd(ei::pmul(ei::psqrt(v), k(inv_root_c2)), k(eps));
-    p = ei::psub(p, ei::pdiv(ei::pmul(k(step_size), m), denom));
+    m = ei::padd(ei::pmul(k(s.b1), m), ei::pmul(k(s.c1), g));
+    v = ei::padd(ei::pmul(k(s.b2), v), ei::pmul(k(s.c2), ei::pmul(g, g)));
+    const P denom = ei::padd(ei::pmul(ei::psqrt(v), k(s.inv_root_c2)), k(s.eps));
+    p = ei::psub(p, ei::pdiv(ei::pmul(k(s.step_size), m), denom));
   }
 
   AdamConfig cfg_;

@@ -332,11 +332,12 @@ class Sac {
       actor_.backward(batch_.obs, actor_cache_, d_head_, &actor_grad_, nullptr, halves);
     else
       actor_.backward(batch_.obs, actor_cache_, d_head_, &actor_grad_, nullptr);
-    actor_opt_.step(actor_.params(), actor_grad_);
+    actor_opt_.step(actor_.params(), actor_grad_, halves);
 
-    // 5. Targets trail the critics.
-    for (int k = 0; k < 2; ++k)
-      polyak_update(q_target_[k].params(), q_[k].params(), static_cast<Scalar>(cfg_.tau));
+    // 5. Targets trail the critics, one per lane.
+    const auto tau = static_cast<Scalar>(cfg_.tau);
+    both([&] { polyak_update(q_target_[0].params(), q_[0].params(), tau); },
+         [&] { polyak_update(q_target_[1].params(), q_[1].params(), tau); });
 
     ++stats_.updates;
     stats_.critic_loss = critic_loss;
