@@ -117,6 +117,24 @@ TEST_CASE("baselines and the lambda ablation run and change no other figure") {
   CHECK(m.verify.success_rate == p.verify.success_rate);
   CHECK(m.irf.accuracy == p.irf.accuracy);
   CHECK(m.gaifo_demonstrations == m.irf_report.positive_episodes);
+  CHECK_FALSE(contains(bytes(dir.path / "plain" / "results.json"), "gt_reward"));
+  CHECK(contains(bytes(dir.path / "more" / "results.json"), "\"gt_reward\": \"every_step\""));
+}
+
+TEST_CASE("the GT-state baseline paid at the last step only is its own run, recorded as such") {
+  TempDir dir("experiment_gt_last");
+  auto every = options(dir.path / "every");
+  auto last = options(dir.path / "last");
+  every.gt_state = last.gt_state = true;
+  last.gt_reward = lirf::GroundTruthReward::When::last_step;
+  const auto e = lirf::run_experiment<MiniDoorTask>(every);
+  const auto l = lirf::run_experiment<MiniDoorTask>(last);
+  REQUIRE(e.gt_state.has_value());
+  REQUIRE(l.gt_state.has_value());
+  CHECK(l.lirf == e.lirf);  // nothing else changes
+  CHECK(contains(bytes(dir.path / "last" / "results.json"), "\"gt_reward\": \"last_step\""));
+  // A different reward gives a different learning curve for the baseline's stage.
+  CHECK(bytes(dir.path / "last" / "curves.csv") != bytes(dir.path / "every" / "curves.csv"));
 }
 
 TEST_CASE("an unwritable result is an error naming its path") {
@@ -137,6 +155,11 @@ TEST_CASE("experiment options are checked") {
   o.until = lirf::Stage::none;
   CHECK(contains(error_text([&] { o.validate(); }), "until must be a stage"));
   CHECK(contains(error_text([] { lirf::scaled(1'000'000, 1e12); }), "too large"));
+  o = options("x");
+  o.gt_reward = lirf::GroundTruthReward::When::last_step;  // without the baseline it pays
+  CHECK(contains(error_text([&] { o.validate(); }), "applies to the GT-state baseline"));
+  o.gt_state = true;
+  CHECK(error_text([&] { o.validate(); }) == "<no lirf::Error>");
 }
 
 TEST_CASE("the option parser names the option and the value") {
@@ -163,6 +186,9 @@ TEST_CASE("the option parser names the option and the value") {
   CHECK(o.redo == lirf::Stage::irf);
   CHECK(o.verdict == lirf::IrfVerdict::final_frame);
   CHECK(o.lambda == 10.0);
+  CHECK(parse({"--gt", "--gt-reward", "last-step"}) == "<no lirf::Error>");
+  CHECK(o.gt_reward == lirf::GroundTruthReward::When::last_step);
+  CHECK(parse({"--gt-reward", "final"}) == "prog: --gt-reward needs one of every-step|last-step (got final)");
   // --set may be given more than once; every other option keeps its last value.
   CHECK(parse({"--set", "lirf_steps=5", "--set", "task.batch_size=8", "--show-config"}) == "<no lirf::Error>");
   CHECK(settings == std::vector<std::string>{"lirf_steps=5", "task.batch_size=8"});

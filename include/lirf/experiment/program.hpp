@@ -46,6 +46,9 @@ inline void declare_experiment_options(CommandLine& cli, ExperimentOptions& o, s
   cli.option("--threads", o.threads, "threads per SAC update; the same numbers either way", within(1, 2));
   cli.option("--episodes", o.episodes, "evaluation episodes per method", within(1, 100'000));
   cli.flag("--gt", o.gt_state, "also train and evaluate the GT-state baseline");
+  cli.choice("--gt-reward", o.gt_reward,
+             {{"every-step", GroundTruthReward::When::every_step}, {"last-step", GroundTruthReward::When::last_step}},
+             "the GT-state baseline is paid 1 after every step that ends in success, or only at the last step");
   cli.flag("--gaifo", o.gaifo, "also train and evaluate GAIfO from the scripted expert");
   cli.flag("--manual-irf", o.manual_irf, "also train and evaluate Manual IRF (the scripted probe)");
   cli.option("--lambda", o.lambda, "Eq. 2's weight of the interactive term (default: the task's)",

@@ -74,6 +74,9 @@ struct ExperimentOptions {
   int threads = 2;            // threads per SAC update: the results are the same either way
   int episodes = 100;         // evaluation episodes per method
   bool gt_state = false, gaifo = false, manual_irf = false;  // baselines to run
+  // When the GT-state baseline is paid: every step that ends in success (the default), or only
+  // at the episode's last step, as Eq. 2 pays its interactive term.
+  GroundTruthReward::When gt_reward = GroundTruthReward::When::every_step;
   std::vector<double> lambdas;  // lambda ablation: stage 4 again for each, on the same D, N, pi_R
   // Overrides of the task's own settings, for any world: Eq. 2's lambda and the verdict D*.
   std::optional<double> lambda;
@@ -92,6 +95,8 @@ struct ExperimentOptions {
     require(lambdas.empty() || until == Stage::lirf, w, "a lambda ablation needs stage 3 done and runs stage 4",
             stage_name(until));
     require(episodes > 0 && episodes <= 100'000, w, "episodes must be in [1, 100000]", episodes);
+    require(gt_state || gt_reward == GroundTruthReward::When::every_step, w,
+            "gt_reward (--gt-reward) applies to the GT-state baseline: turn it on (gt_state, --gt)", "last_step");
     if (lambda) require(std::isfinite(*lambda) && *lambda >= 0, w, "lambda must be finite and >= 0", *lambda);
     for (double l : lambdas) require(std::isfinite(l) && l >= 0, w, "every lambda must be finite and >= 0", l);
     require(lambdas.empty() || !out.empty(), w, "a lambda ablation needs a run directory (out)", lambdas.size());
@@ -224,6 +229,7 @@ std::vector<std::pair<std::string, std::string>> describe(const Cfg& c, const Ex
     put("probe.buffer_size", c.probe.buffer_size);
   }
   put("episodes", o.episodes);
+  if (o.gt_state) put("gt_reward", o.gt_reward == GroundTruthReward::When::last_step ? "last_step" : "every_step");
   for (const auto& [key, value] : o.settings) d.emplace_back("set." + key, value);
   return d;
 }
@@ -375,7 +381,7 @@ ExperimentResults run_experiment(const ExperimentOptions& opt) {
     Rng gt_rng(opt.seed + 99);
     World gt_world;
     typename Pipeline::TaskAgentType agent(cfg.stage4_task(), gt_rng);
-    GroundTruthReward gt_reward;
+    GroundTruthReward gt_reward{opt.gt_reward};
     train(gt_world, agent, gt_reward, baseline_steps, gt_rng, log(gt_code, "gt-state", baseline_steps));
     progress.finish();
     r.gt_state = evaluate(eval_world, agent, episodes, eval_rng).success_rate;
