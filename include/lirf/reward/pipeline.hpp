@@ -232,6 +232,7 @@ inline constexpr ConfigRecord::Neutral neutral_fields[] = {
     {"reperformed_outcomes", "true"},    // IrfRefreshConfig, added 2026-12-17: as before, all outcomes
     {"exploration_correlation", "0"},    // SacConfig, removed 2026-12-17 (now Sac's Noise): white noise
     {"exploration_octaves", "0"},        // likewise
+    {"dense", "1"},                      // TaskRewardConfig, added 2026-12-18: Eq. 2's dense term
 };
 // SplitMix64: independent seeds for the pipeline's streams from one seed.
 inline std::uint64_t mix(std::uint64_t seed, std::uint64_t stream) {

@@ -44,20 +44,23 @@ struct TaskRewardConfig {
   // Verify-aware re-perform follows (D* not above it), as Verify's own.
   Judge judge;
   int retries = 0;       // Verify-aware training: re-performs in a row (0: Alg. 1)
+  double dense = 1;      // weight of the dense term D(o_t) (1: Eq. 2; 0: the terminal term alone)
 
   void validate() const {
     require(std::isfinite(lambda) && lambda >= 0, "TaskRewardConfig", "lambda must be finite and >= 0", lambda);
     judge.validate("TaskRewardConfig");
     require(retries >= 0, "TaskRewardConfig", "retries must be >= 0", retries);
+    require(std::isfinite(dense) && dense >= 0, "TaskRewardConfig", "dense must be finite and >= 0", dense);
   }
 
   // Every field, for the record a checkpoint keeps of the configuration (lirf/core/fields.hpp).
   template <class V>
   void visit_fields(V&& v) const {
-    static_assert(field_count<TaskRewardConfig>() == 3, "TaskRewardConfig has another field: add it to visit_fields");
+    static_assert(field_count<TaskRewardConfig>() == 4, "TaskRewardConfig has another field: add it to visit_fields");
     v("lambda", lambda);
     v("judge", judge);
     v("retries", retries);
+    v("dense", dense);
   }
 };
 
@@ -78,7 +81,7 @@ class TaskReward {
   template <InteractiveEnvironment Env>
     requires Classifier<C, FrameOf<Env>> && PolicyFor<ProbePolicy, ProbeOf<Env>>
   Scalar reward(Env& env, const Step<typename Env::Observation>&, int, bool last) {
-    Scalar r = d_.probability(frame(env));
+    Scalar r = static_cast<Scalar>(cfg_.dense) * d_.probability(frame(env));
     if (last) {
       const Scalar d_star = probe_verdict(env, pi_r_, d_, rng_, cfg_.judge);
       r += static_cast<Scalar>(cfg_.lambda) * d_star;
