@@ -156,7 +156,7 @@ TEST_CASE("experiment options are checked") {
   CHECK(contains(error_text([&] { o.validate(); }), "until must be a stage"));
   CHECK(contains(error_text([] { lirf::scaled(1'000'000, 1e12); }), "too large"));
   o = options("x");
-  o.gt_reward = lirf::GroundTruthReward::When::last_step;  // without the baseline it pays
+  o.gt_reward = lirf::GroundTruthReward::When::last_step;  // GT-state not run: nothing to pay
   CHECK(contains(error_text([&] { o.validate(); }), "applies to the GT-state baseline"));
   o.gt_state = true;
   CHECK(error_text([&] { o.validate(); }) == "<no lirf::Error>");

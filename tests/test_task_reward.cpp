@@ -32,6 +32,30 @@ TEST_CASE("LIRF pays D for t below T and D plus lambda D of o star at T") {
   CHECK(dense.reward(env, {env.observe(), 0, false}, 8, true) == shut);
 }
 
+TEST_CASE("Eq. 2 without its dense term pays lambda D of o star at T alone") {
+  lirf::Rng rng(1);
+  MiniDoor env;
+  SliderD d;
+  auto probe = pull(0.7f);
+  lirf::TaskRewardConfig cfg;
+  cfg.dense = 0;
+  lirf::TaskReward<SliderD, PullProbe> reward(d, probe, cfg, rng.split());
+  const Scalar shut = lirf::sigmoid(1.0f);
+  env.restore(MiniDoor::State(0, 0));
+  const lirf::Step<Vec<3>> s{env.observe(), 0, false};
+  CHECK(reward.reward(env, s, 3, false) == 0);
+  CHECK(reward.reward(env, s, MiniDoor::horizon, true) == doctest::Approx(1000 * shut));
+  // A half weight halves the dense term and leaves the terminal one as it is.
+  cfg.dense = 0.5;
+  lirf::TaskReward<SliderD, PullProbe> half(d, probe, cfg, rng.split());
+  env.restore(MiniDoor::State(0, 0));
+  CHECK(half.reward(env, s, 3, false) == doctest::Approx(0.5f * shut));
+  for (double bad : {-1.0, std::nan("")}) {
+    cfg.dense = bad;
+    CHECK_THROWS_WITH_AS(cfg.validate(), doctest::Contains("dense must be finite and >= 0"), lirf::Error);
+  }
+}
+
 TEST_CASE("Verify-aware training re-performs from the world the probe left after a failed verdict") {
   const SliderD d;
   auto probe = pull(0.7f);
