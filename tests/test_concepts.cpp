@@ -1,5 +1,9 @@
 #include <doctest/doctest.h>
 
+#include <cmath>
+#include <numbers>
+
+#include "lirf/core/angle_odometry.hpp"
 #include "lirf/core/attempt_feature.hpp"
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/history.hpp"
@@ -208,6 +212,72 @@ TEST_CASE("AttemptFeature counts the re-performs since the last reset, up to its
   CHECK(env.success());
   CHECK(env.reset(rng)[4] == 0);  // only a reset begins a first try
   CHECK(env.observe()[4] == 0);
+}
+
+// A dial that looks the same every quarter turn: it shows (x, sin 4 theta, cos 4 theta), and an
+// action turns it by 0.3 a rad.
+struct Dial {
+  using Observation = lirf::Vec<3>;
+  using Action = lirf::Vec<1>;
+  using State = lirf::Vec<2>;  // theta, a success flag
+  static constexpr int horizon = 50;
+  State s = State::Zero();
+  Observation reset(lirf::Rng&) { s << 0.1f, 0; return observe(); }
+  lirf::Step<Observation> step(const Action& a) { s[0] += 0.3f * a[0]; return {observe(), 0, false}; }
+  Observation observe() const { return Observation(7, std::sin(4 * s[0]), std::cos(4 * s[0])); }
+  State state() const { return s; }
+  Observation restore(const State& x) { s = x; return observe(); }
+  bool success() const { return s[1] > 0.5f; }
+  State sample_success(lirf::Rng&) { return State(0, 1); }
+  struct Probe {
+    Dial* world;
+    using Observation = lirf::Vec<1>;
+    using Action = lirf::Vec<1>;
+    static constexpr int horizon = 2;
+    Observation reset(lirf::Rng&) { return observe(); }
+    lirf::Step<Observation> step(const Action&) { return {observe(), 0, false}; }
+    Observation observe() const { return Observation(world->s[1]); }
+  };
+  Probe probe() { return Probe{this}; }
+};
+
+TEST_CASE("AngleOdometry sums an aliased angle's turning since the episode began") {
+  using Env = lirf::TimeFeature<lirf::History<lirf::AngleOdometry<Dial, 1, 4>, 2>, lirf::ProbeClock::none>;
+  static_assert(lirf::InteractiveEnvironment<Env>);
+  static_assert(std::same_as<Env::Observation, lirf::Vec<9>>);  // two frames of (x, sin, cos, turned), the time left
+  static_assert(std::same_as<lirf::FrameOf<Env>, lirf::Vec<3>>);  // the classifier does not see the count
+  static_assert(std::same_as<lirf::ProbeOf<Env>::Observation, lirf::Vec<2>>);  // nor does the probe (its own two frames)
+  lirf::Rng rng(5);
+  Env env;
+  const auto& odometer = env.base().base();
+  auto o = env.reset(rng);
+  CHECK(o[3] == 0);
+  // Ten steps of 0.3 rad pass the dial's quarter-turn period (pi / 2) almost twice: one frame
+  // cannot tell 3 rad from 3 - pi / 2, the count can.
+  for (int t = 0; t < 10; ++t) o = env.step(lirf::Vec<1>(1)).observation;
+  CHECK(odometer.turned() == doctest::Approx(3.0).epsilon(1e-5));
+  CHECK(o[3] == doctest::Approx(3.0 / std::numbers::pi).epsilon(1e-5));
+  CHECK(o[7] == doctest::Approx((3.0 - 0.3) / std::numbers::pi).epsilon(1e-5));  // the older frame's count
+  for (int t = 0; t < 4; ++t) env.step(lirf::Vec<1>(-1));
+  CHECK(odometer.turned() == doctest::Approx(1.8).epsilon(1e-5));  // turning back counts down
+  CHECK(env.observe()[3] == doctest::Approx(1.8 / std::numbers::pi).epsilon(1e-5));
+  // A re-perform, a restored world and a new episode each begin a count of their own.
+  CHECK(env.resume(rng)[3] == 0);
+  env.step(lirf::Vec<1>(1));
+  CHECK(odometer.turned() == doctest::Approx(0.3).epsilon(1e-5));
+  o = env.restore(Dial::State(1, 1));
+  CHECK(o[3] == 0);
+  CHECK(env.success());
+  CHECK(env.state() == Dial::State(1, 1));  // the count is not part of the world's state
+  env.step(lirf::Vec<1>(-1));
+  CHECK(odometer.turned() == doctest::Approx(-0.3).epsilon(1e-5));
+  CHECK(env.reset(rng)[3] == 0);
+  // The limit the header names: a step of pi / 4 or more is read the short way round, a whole
+  // period (pi / 2) off. Here 0.9 rad reads as 0.9 - pi / 2.
+  lirf::AngleOdometry<Dial, 1, 4> fast;
+  fast.reset(rng);
+  fast.step(lirf::Vec<1>(3));
+  CHECK(fast.turned() == doctest::Approx(0.9 - std::numbers::pi / 2).epsilon(1e-5));
 }
 
 TEST_CASE("TimeFeature with ProbeClock none hands out the wrapped world's probe view") {

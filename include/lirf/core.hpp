@@ -2,6 +2,7 @@
 // lirf/core.hpp: the core only (worlds' contracts, wrappers, networks, SAC and its loop; no
 // reward stages, no Bullet). lirf/lirf.hpp is the whole library but the Bullet worlds.
 #include "lirf/core/action.hpp"
+#include "lirf/core/angle_odometry.hpp"
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
 #include "lirf/core/fields.hpp"

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "lirf/core/angle_odometry.hpp"
 #include "lirf/core/history.hpp"
 #include "lirf/core/time_feature.hpp"
 #include "lirf/envs/bullet/door.hpp"
@@ -152,6 +153,34 @@ TEST_CASE("scripted expert closes and locks the door from random starts") {
   }
   MESSAGE("expert locked " << locked << " of " << episodes);
   CHECK(locked >= 45);
+}
+
+// AngleOdometry reads the knob's turning from its aliased frames, which is right only while the
+// knob turns by less than 45 degrees a step; the world's roll servo bounds it at about 34.
+TEST_CASE("the task policy's knob count follows the latch under random and expert actions") {
+  lirf::AngleOdometry<DoorLock, 15, 4> world;
+  DoorLockExpert expert;
+  double fastest = 0, worst_error = 0;
+  for (int episode = 0; episode < 40; ++episode) {
+    Rng rng(2000 + episode);
+    world.reset(rng);
+    const DoorLock& door = world.base();
+    double latch = door.latch_angle(), unwrapped = 0;
+    for (int t = 0; t < DoorLock::horizon; ++t) {
+      DoorLock::Action a = expert.act(door, rng);
+      for (int i = 0; i < a.size(); ++i)
+        a[i] = episode % 2 ? Scalar(rng.uniform(-1, 1)) : std::clamp(a[i] + Scalar(0.3 * rng.normal()), Scalar(-1), Scalar(1));
+      world.step(a);
+      const double step = std::remainder(door.latch_angle() - latch, 2 * std::numbers::pi);
+      latch = door.latch_angle();
+      unwrapped += step;
+      fastest = std::max(fastest, std::abs(step));
+      worst_error = std::max(worst_error, std::abs(world.turned() - unwrapped));
+    }
+  }
+  MESSAGE("fastest knob step " << fastest / deg << " degrees; largest count error " << worst_error / deg << " degrees");
+  CHECK(fastest < 40 * deg);
+  CHECK(worst_error < 0.5 * deg);
 }
 
 TEST_CASE("restore then replay is bit-identical in the same and in a fresh world") {

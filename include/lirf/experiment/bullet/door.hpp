@@ -6,6 +6,7 @@
 #include <numbers>
 #include <string>
 
+#include "lirf/core/angle_odometry.hpp"
 #include "lirf/core/attempt_feature.hpp"
 #include "lirf/core/history.hpp"
 #include "lirf/core/time_feature.hpp"
@@ -24,6 +25,12 @@ using World = TimeFeature<History<Door, 2>, ProbeClock::none>;
 // (attempt_feature.hpp), for Verify-aware training (DoorLockingReperformTask).
 template <class Door>
 using ReperformWorld = TimeFeature<AttemptFeature<History<Door, 2>>, ProbeClock::none>;
+
+// The same world where pi_T also sees how far it has turned the knob since the episode began
+// (angle_odometry.hpp; observation 15-16 is the knob's sin 4 theta, cos 4 theta, and the knob
+// turns at most 34 degrees a step, under the 45 the count needs), for DoorLockingOdometryTask.
+template <class Door>
+using OdometryWorld = TimeFeature<History<AngleOdometry<Door, 15, 4>, 2>, ProbeClock::none>;
 
 // The raw door under any stack of wrappers.
 template <class Door, class W>
@@ -127,6 +134,19 @@ struct DoorLockingReperformTask {
     c.irf_refresh.reperformed_outcomes = false;
     return c;
   }
+  using Expert = door_task_detail::Expert<envs::DoorLock, World>;
+  using ScriptedProbe = OnNewestFrame<envs::DoorLockScriptedProbe, 2>;
+  using Outcomes = LatchOutcomes;
+};
+
+// The main job where pi_T also sees how far it has turned the knob since the episode began
+// (AngleOdometry): with two frames it cannot tell a quarter turn from a half, and the latch a
+// quarter short looks locked. Everything else is the main job's.
+struct DoorLockingOdometryTask {
+  using World = door_task_detail::OdometryWorld<envs::DoorLock>;
+  using Pipeline = LirfPipeline<World>;
+  static constexpr const char* name = "door_locking_odometry";
+  static Pipeline::Config config(const ExperimentOptions& o) { return door_task_detail::config<envs::DoorLock>(o); }
   using Expert = door_task_detail::Expert<envs::DoorLock, World>;
   using ScriptedProbe = OnNewestFrame<envs::DoorLockScriptedProbe, 2>;
   using Outcomes = LatchOutcomes;
