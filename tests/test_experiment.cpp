@@ -121,6 +121,26 @@ TEST_CASE("baselines and the lambda ablation run and change no other figure") {
   CHECK(contains(bytes(dir.path / "more" / "results.json"), "\"gt_reward\": \"every_step\""));
 }
 
+TEST_CASE("Manual IRF's task policy starts where stage 4's does: pi_T^0 when fine-tuning") {
+  for (const auto start : {lirf::LirfStart::fine_tune, lirf::LirfStart::from_scratch}) {
+    auto cfg = MiniDoorTask::config(options("x"));
+    cfg.start = start;
+    World world;
+    TinyLirf p(world, cfg);
+    p.run_vice();
+    lirf::Rng rng(3);
+    TinyLirf::TaskAgentType agent(cfg.stage4_task(), rng);
+    lirf::start_as_stage4(p, cfg, agent);
+    std::vector<lirf::Vector> theirs, ours;
+    p.initial_task_policy().visit_state([&](const char*, lirf::ParamsRef v) { theirs.emplace_back(v); });
+    agent.visit_state([&](const char*, lirf::ParamsRef v) { ours.emplace_back(v); });
+    REQUIRE(theirs.size() == ours.size());
+    bool same = true;
+    for (std::size_t i = 0; i < ours.size(); ++i) same = same && ours[i] == theirs[i];
+    CHECK(same == (start == lirf::LirfStart::fine_tune));
+  }
+}
+
 TEST_CASE("the GT-state baseline paid at the last step only is its own run, recorded as such") {
   TempDir dir("experiment_gt_last");
   auto every = options(dir.path / "every");

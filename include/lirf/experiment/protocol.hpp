@@ -237,6 +237,15 @@ std::vector<std::pair<std::string, std::string>> describe(const Cfg& c, const Ex
 
 // The config a run of Task with these options trains with: the task's own for the options
 // (budgets at opt.scale), then the seed, --lambda, --verdict, --threads and the settings.
+// Puts a new stage-4 agent where the pipeline's own stage 4 starts: pi_T^0's copy when the
+// config fine-tunes (LirfStart::fine_tune), untrained otherwise. Manual IRF starts from it, so it
+// differs from LIRF in its probe alone (a Manual IRF from scratch on a fine-tuned task, such as
+// the valve's, would also lack the gait pi_T^0 found in VICE).
+template <class Pipeline>
+void start_as_stage4(Pipeline& p, const typename Pipeline::Config& cfg, typename Pipeline::TaskAgentType& agent) {
+  if (cfg.start == LirfStart::fine_tune) copy_learner(p.initial_task_policy(), agent);
+}
+
 template <ExperimentTask Task>
 typename Task::Pipeline::Config experiment_config(const ExperimentOptions& opt) {
   opt.validate();
@@ -425,6 +434,7 @@ ExperimentResults run_experiment(const ExperimentOptions& opt) {
         else return typename Task::ScriptedProbe{};
       }();
       typename Pipeline::TaskAgentType agent(cfg.stage4_task(), rng);
+      start_as_stage4(lirf, cfg, agent);
       train_lirf(mworld, agent, lirf.classifier(), probe, cfg.task_reward, cfg.lirf_steps, rng,
                  log(manual_irf_code, "manual-irf", cfg.lirf_steps));
       progress.finish();
