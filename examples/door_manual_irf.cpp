@@ -1,8 +1,8 @@
 // door_manual_irf: the Manual IRF baseline on the door, with the time left in the observation.
 // Takes D from a door_locking checkpoint (stages 1-3 done), then trains a task policy from
 // scratch against Eq. 2 with the world's scripted probe (grip the pull handle, pull back) in
-// place of the learned pi_R, on door_locking's world (TimeFeature<History<DoorLock, 2>,
-// ProbeClock::none>); evaluates LIRF and LIRF+Verify (the same scripted probe verifies) over
+// place of the learned pi_R, on door_locking's world (DoorLockingTask::World: two frames, the
+// knob count and the time left for pi_T); evaluates LIRF and LIRF+Verify (the same scripted probe verifies) over
 // 100 episodes.
 //
 // It separates the two halves of LIRF: how well Eq. 2 trains a task policy when the probe is
@@ -15,6 +15,7 @@
 #include <string>
 
 #include "lirf/envs/bullet/door.hpp"
+#include "lirf/experiment/bullet/door.hpp"
 #include "lirf/io/cli.hpp"
 #include "lirf/io/progress.hpp"
 #include "lirf/lirf.hpp"
@@ -22,7 +23,7 @@
 namespace {
 
 // door_locking's world: its checkpoint holds networks of these shapes.
-using World = lirf::TimeFeature<lirf::History<lirf::envs::DoorLock, 2>, lirf::ProbeClock::none>;
+using World = lirf::DoorLockingTask::World;
 
 // The scripted probe reads the newest frame of the probe's history (the first 17 entries).
 struct ManualProbe {

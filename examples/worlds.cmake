@@ -40,17 +40,11 @@ foreach(_variant 1 2)
   lirf_own_target(${_t})
 endforeach()
 
-# The main job trained with re-performs pi_T can see, for one measurement (docs/results/door_locking.md);
+# Door locking on two frames trained with re-performs pi_T can see, for one measurement (docs/results/door_locking.md);
 # built on request: cmake --build build --target door_locking_reperform
 add_executable(door_locking_reperform EXCLUDE_FROM_ALL door_locking_reperform.cpp)
 target_link_libraries(door_locking_reperform PRIVATE lirf::lirf lirf::envs lirf_build_info)
 lirf_own_target(door_locking_reperform)
-
-# The main job with a task policy that counts its knob turns, for one measurement
-# (docs/results/door_locking.md); built on request: cmake --build build --target door_locking_odometry
-add_executable(door_locking_odometry EXCLUDE_FROM_ALL door_locking_odometry.cpp)
-target_link_libraries(door_locking_odometry PRIVATE lirf::lirf lirf::envs lirf_build_info)
-lirf_own_target(door_locking_odometry)
 
 # The Manual IRF baseline on the time-aware door, from door_locking's D.
 lirf_example(door_manual_irf door_manual_irf.cpp)

@@ -17,7 +17,7 @@ namespace lirf {
 
 namespace door_task_detail {
 // Both policies see the last two frames; the task policy also the time left, so that the reward
-// Eq. 2 pays at T is Markov; the probe not (ProbeClock::none).
+// Eq. 2 pays at T is Markov; the probe not (ProbeClock::none). Door closing's world.
 template <class Door>
 using World = TimeFeature<History<Door, 2>, ProbeClock::none>;
 
@@ -26,9 +26,10 @@ using World = TimeFeature<History<Door, 2>, ProbeClock::none>;
 template <class Door>
 using ReperformWorld = TimeFeature<AttemptFeature<History<Door, 2>>, ProbeClock::none>;
 
-// The same world where pi_T also sees how far it has turned the knob since the episode began
-// (angle_odometry.hpp; observation 15-16 is the knob's sin 4 theta, cos 4 theta, and the knob
-// turns at most 34 degrees a step, under the 45 the count needs), for DoorLockingOdometryTask.
+// The same world where every frame also carries how far the knob has turned since the episode
+// began (angle_odometry.hpp; observation 15-16 is the knob's sin 4 theta, cos 4 theta, and the
+// knob turns at most 34 degrees a step, under the 45 the count needs): door locking's world. The
+// probe's view and D's do not include the count.
 template <class Door>
 using OdometryWorld = TimeFeature<History<AngleOdometry<Door, 15, 4>, 2>, ProbeClock::none>;
 
@@ -49,10 +50,10 @@ LirfPipelineConfig config(const ExperimentOptions& o) {
   // doors: pi_R learns not to shut them, or LIRF would learn to leave doors open for it to shut).
   c.negative_rollouts = NegativeRollouts::mixed;
   c.irf_steps = scaled(40'000, o.scale);  // 800 probe episodes
-  // Stage 4 is most of the run. Whether pi_T finds the latch turn is largely a matter of steps,
-  // so it gets many of them at half SAC's batch, for about the time fewer steps at the full
-  // batch took (docs/results/door_locking.md, section "Stage 4 budget and batch").
-  c.lirf_steps = scaled(800'000, o.scale);
+  // Stage 4 is most of the run. With the knob count pi_T finds the latch turn within the first
+  // 200k steps (docs/results/door_locking.md, "pi_T counts its knob turns"); without it, it
+  // needed 800k and still missed on two seeds in five.
+  c.lirf_steps = scaled(300'000, o.scale);
   // pi_T starts from scratch (fine-tuned, it lost pi_T^0's door closing), and a copy of pi_R
   // keeps learning on pi_T's outcomes so that pi_T cannot settle on states the stage-3 pi_R
   // misjudges (irf_refresh.hpp; docs/results/door_locking.md, sections "From scratch or
@@ -109,17 +110,20 @@ struct LatchOutcomes {
   }
 };
 
+// The main job. pi_T sees two frames, the time left and how far it has turned the knob: with the
+// frames alone it cannot tell a quarter turn from a half, and stopped with the latch a quarter
+// short on about half the doors (docs/results/door_locking.md).
 struct DoorLockingTask {
-  using World = door_task_detail::World<envs::DoorLock>;
+  using World = door_task_detail::OdometryWorld<envs::DoorLock>;
   using Pipeline = LirfPipeline<World>;
   static constexpr const char* name = "door_locking";
   static Pipeline::Config config(const ExperimentOptions& o) { return door_task_detail::config<envs::DoorLock>(o); }
-  using Expert = door_task_detail::Expert<envs::DoorLock>;
+  using Expert = door_task_detail::Expert<envs::DoorLock, World>;
   using ScriptedProbe = OnNewestFrame<envs::DoorLockScriptedProbe, 2>;
   using Outcomes = LatchOutcomes;
 };
 
-// The main job with Verify-aware training where pi_T sees the attempt: after a verdict of "no
+// Door locking on two frames without the count, with Verify-aware training where pi_T sees the attempt: after a verdict of "no
 // success" up to three episodes in a row continue from the world as the probe left it
 // (TaskRewardConfig::retries), and pi_T observes that it is re-performing (AttemptFeature), so
 // that it can learn to act differently on a re-perform than on a first try. The refreshed pi_R
@@ -134,19 +138,6 @@ struct DoorLockingReperformTask {
     c.irf_refresh.reperformed_outcomes = false;
     return c;
   }
-  using Expert = door_task_detail::Expert<envs::DoorLock, World>;
-  using ScriptedProbe = OnNewestFrame<envs::DoorLockScriptedProbe, 2>;
-  using Outcomes = LatchOutcomes;
-};
-
-// The main job where pi_T also sees how far it has turned the knob since the episode began
-// (AngleOdometry): with two frames it cannot tell a quarter turn from a half, and the latch a
-// quarter short looks locked. Everything else is the main job's.
-struct DoorLockingOdometryTask {
-  using World = door_task_detail::OdometryWorld<envs::DoorLock>;
-  using Pipeline = LirfPipeline<World>;
-  static constexpr const char* name = "door_locking_odometry";
-  static Pipeline::Config config(const ExperimentOptions& o) { return door_task_detail::config<envs::DoorLock>(o); }
   using Expert = door_task_detail::Expert<envs::DoorLock, World>;
   using ScriptedProbe = OnNewestFrame<envs::DoorLockScriptedProbe, 2>;
   using Outcomes = LatchOutcomes;
