@@ -280,6 +280,29 @@ TEST_CASE("AngleOdometry sums an aliased angle's turning since the episode began
   CHECK(fast.turned() == doctest::Approx(0.9 - std::numbers::pi / 2).epsilon(1e-5));
 }
 
+TEST_CASE("AngleOdometry with OnResume carry goes on counting across a re-perform") {
+  lirf::AngleOdometry<Dial, 1, 4, lirf::OdometryOnResume::carry> env;
+  lirf::Rng rng(5);
+  env.reset(rng);
+  for (int t = 0; t < 7; ++t) env.step(lirf::Vec<1>(1));
+  CHECK(env.turned() == doctest::Approx(2.1).epsilon(1e-5));
+  // The probe has the world and turns the dial by 0.5 rad outside this wrapper; the re-perform
+  // takes it back with the task policy's 2.1 rad and the probe's 0.5 in the count.
+  env.base().s[0] += 0.5f;
+  CHECK(env.resume(rng)[3] == doctest::Approx(2.6 / std::numbers::pi).epsilon(1e-5));
+  env.step(lirf::Vec<1>(-1));
+  CHECK(env.turned() == doctest::Approx(2.3).epsilon(1e-5));
+  // A turn of pi / 4 or more while the probe had the world is read a whole period off, as a step
+  // would be: 1.0 rad reads as 1.0 - pi / 2.
+  env.base().s[0] += 1.0f;
+  env.resume(rng);
+  CHECK(env.turned() == doctest::Approx(2.3 + 1.0 - std::numbers::pi / 2).epsilon(1e-5));
+  // restore() and reset() still begin a count of their own.
+  CHECK(env.restore(Dial::State(1, 1))[3] == 0);
+  env.step(lirf::Vec<1>(1));
+  CHECK(env.reset(rng)[3] == 0);
+}
+
 TEST_CASE("TimeFeature with ProbeClock none hands out the wrapped world's probe view") {
   lirf::Rng rng(3);
   lirf::TimeFeature<lirf::History<Coin, 2>, lirf::ProbeClock::none> env;

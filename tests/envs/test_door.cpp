@@ -183,6 +183,47 @@ TEST_CASE("the task policy's knob count follows the latch under random and exper
   CHECK(worst_error < 0.5 * deg);
 }
 
+// Door locking's task policy carries its count across Verify's re-perform (OdometryOnResume::carry):
+// the probe's steps bypass the wrapper, so the count is right only if the probe and the hand's
+// return to its start pose turn the knob by less than 45 degrees in all. The scripted probe grips
+// the pull handle, not the knob.
+TEST_CASE("the knob count carried across a probe run and a re-perform follows the latch") {
+  lirf::AngleOdometry<DoorLock, 15, 4, lirf::OdometryOnResume::carry> world;
+  DoorLockExpert expert;
+  double worst_error = 0, largest_probe_turn = 0;
+  for (int episode = 0; episode < 12; ++episode) {
+    Rng rng(3000 + episode);
+    world.reset(rng);
+    const DoorLock& door = world.base();
+    const double start = door.latch_angle();
+    double unwrapped = 0, latch = start;
+    auto track = [&] {
+      const double step = std::remainder(door.latch_angle() - latch, 2 * std::numbers::pi);
+      latch = door.latch_angle();
+      unwrapped += step;
+      return step;
+    };
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      // A task episode cut short at a random step, so that some attempts end mid-turn.
+      const int steps = 10 + static_cast<int>(rng.uniform(0, DoorLock::horizon - 10));
+      for (int t = 0; t < steps; ++t) {
+        world.step(expert.act(door, rng));
+        track();
+      }
+      scripted_pull(world.base(), rng);
+      const double before = unwrapped;
+      world.resume(rng);
+      track();
+      largest_probe_turn = std::max(largest_probe_turn, std::abs(unwrapped - before));
+      worst_error = std::max(worst_error, std::abs(world.turned() - unwrapped));
+    }
+  }
+  MESSAGE("largest knob turn over a probe run and the hand-back " << largest_probe_turn / deg
+                                                                  << " degrees; largest count error " << worst_error / deg);
+  CHECK(largest_probe_turn < 40 * deg);
+  CHECK(worst_error < 0.5 * deg);
+}
+
 TEST_CASE("restore then replay is bit-identical in the same and in a fresh world") {
   DoorLock world;
   Rng rng(42);

@@ -1,6 +1,6 @@
 #pragma once
-// AngleOdometry<Env, SinIndex, Fold>: the observation gains one entry, how far an aliased angle
-// that Env shows has turned since the episode began, in half turns (radians / pi).
+// AngleOdometry<Env, SinIndex, Fold, OnResume>: the observation gains one entry, how far an
+// aliased angle that Env shows has turned since the episode began, in half turns (radians / pi).
 //
 // Env's observation holds (sin k theta, cos k theta) at SinIndex and SinIndex + 1, with k = Fold:
 // a part that looks the same every 1/k of a turn (the door's four-arm knob, the valve's four
@@ -18,8 +18,16 @@
 // identical-looking quarter turns. The entry is computed from the observations alone, never from
 // the world's state, so it carries no ground truth: it is a function of what the policy has seen.
 //
-// reset(), resume() and restore() begin a new count at 0 from the angle as it is then (a new
-// episode, or a re-perform: it has not turned yet). The probe view is Env's own, and frame()
+// reset() and restore() begin a new count at 0 from the angle as it is then. resume() (Verify's
+// re-perform, after the probe had the world) does either, as OnResume says:
+//  - restart: a new count at 0, as if the re-perform were a new episode. A task policy that
+//    stopped where it believed the part was done then turns it as far again.
+//  - carry: the count goes on from where the task policy left it, plus the turning between its
+//    last frame and the resumed one, read the short way round like any step; the task policy
+//    remembers how far it has turned. That reading is exact while the probe and the return to
+//    the start pose turn the part by less than pi / k in all; the probe view does not pass
+//    through this wrapper, so its own steps are not summed.
+// The probe view is Env's own, and frame()
 // reaches Env through base(), so neither the probe nor the classifier sees the count. The count
 // is not part of the world's State: restore(s) followed by the same actions gives the same
 // observations. If the part turns by pi / k or more in one step the reading is wrong, by a whole
@@ -33,7 +41,9 @@
 
 namespace lirf {
 
-template <Environment Env, int SinIndex, int Fold>
+enum class OdometryOnResume { restart, carry };
+
+template <Environment Env, int SinIndex, int Fold, OdometryOnResume OnResume = OdometryOnResume::restart>
   requires(SinIndex >= 0 && SinIndex + 1 < dim_v<typename Env::Observation> && Fold >= 1)
 class AngleOdometry {
  public:
@@ -44,6 +54,7 @@ class AngleOdometry {
   static constexpr int horizon = Env::horizon;
   static constexpr int sin_index = SinIndex;
   static constexpr int fold = Fold;
+  static constexpr OdometryOnResume on_resume = OnResume;
 
   template <class... Args>
     requires std::constructible_from<Env, Args...>
@@ -53,19 +64,22 @@ class AngleOdometry {
 
   Step<Observation> step(const Action& a) {
     const Step<typename Env::Observation> s = env_.step(a);
-    const double phase = phase_of(s.observation);
-    double d = phase - phase_;  // the shortest way from the last reading: into [-pi, pi)
-    d -= 2 * std::numbers::pi * std::floor((d + std::numbers::pi) / (2 * std::numbers::pi));
-    turned_ += d / Fold;
-    phase_ = phase;
+    advance(s.observation);
     return {with_count(s.observation), s.reward, s.terminal};
   }
 
   Observation observe() const { return with_count(env_.observe()); }
   double turned() const { return turned_; }  // radians since the count began
 
-  // A new episode from the world as it is (lirf::resume): the count begins again.
-  Observation resume(Rng& rng) { return start(lirf::resume(env_, rng)); }
+  // A re-perform from the world as it is (lirf::resume): the count begins again or goes on.
+  Observation resume(Rng& rng) {
+    const typename Env::Observation o = lirf::resume(env_, rng);
+    if constexpr (OnResume == OdometryOnResume::restart) return start(o);
+    else {
+      advance(o);
+      return with_count(o);
+    }
+  }
 
   const Env& base() const { return env_; }
   Env& base() { return env_; }
@@ -81,6 +95,13 @@ class AngleOdometry {
  private:
   static double phase_of(const typename Env::Observation& o) {
     return std::atan2(static_cast<double>(o[SinIndex]), static_cast<double>(o[SinIndex + 1]));
+  }
+  void advance(const typename Env::Observation& o) {
+    const double phase = phase_of(o);
+    double d = phase - phase_;  // the shortest way from the last reading: into [-pi, pi)
+    d -= 2 * std::numbers::pi * std::floor((d + std::numbers::pi) / (2 * std::numbers::pi));
+    turned_ += d / Fold;
+    phase_ = phase;
   }
   Observation start(const typename Env::Observation& o) {
     turned_ = 0;

@@ -31,7 +31,8 @@ using ReperformWorld = TimeFeature<AttemptFeature<History<Door, 2>>, ProbeClock:
 // knob turns at most 34 degrees a step, under the 45 the count needs): door locking's world. The
 // probe's view and D's do not include the count.
 template <class Door>
-using OdometryWorld = TimeFeature<History<AngleOdometry<Door, 15, 4>, 2>, ProbeClock::none>;
+using OdometryWorld =
+    TimeFeature<History<AngleOdometry<Door, 15, 4, OdometryOnResume::carry>, 2>, ProbeClock::none>;
 
 // The raw door under any stack of wrappers.
 template <class Door, class W>
