@@ -9,7 +9,7 @@ using Guarded = lirf::TimeFeature<lirf::History<lirf::testing::SuccessGuard<Door
 
 TEST_CASE("door locking's stages read no ground truth, the knob count included") {
   // The count is summed from the knob's frames, never from the latch (angle_odometry.hpp).
-  using W = lirf::TimeFeature<lirf::History<lirf::AngleOdometry<lirf::testing::SuccessGuard<lirf::envs::DoorLock>, 15, 4, lirf::OdometryOnResume::carry>, 2>,
+  using W = lirf::TimeFeature<lirf::History<lirf::AngleOdometry<lirf::testing::SuccessGuard<lirf::envs::DoorLock>, 15, 4>, 2>,
                               lirf::ProbeClock::none>;
   static_assert(std::same_as<W::Observation, lirf::DoorLockingTask::Pipeline::World::Observation>);
   guard_test::check_stages_read_no_ground_truth<lirf::DoorLockingTask, W>(

@@ -29,10 +29,13 @@ using ReperformWorld = TimeFeature<AttemptFeature<History<Door, 2>>, ProbeClock:
 // The same world where every frame also carries how far the knob has turned since the episode
 // began (angle_odometry.hpp; observation 15-16 is the knob's sin 4 theta, cos 4 theta, and the
 // knob turns at most 34 degrees a step, under the 45 the count needs): door locking's world. The
-// probe's view and D's do not include the count.
+// probe's view and D's do not include the count. On Verify's re-perform the count begins again
+// (OdometryOnResume::restart), so a pi_T that was not believed turns as far again: with a sound
+// verdict that walks the latch round a quarter at a time until it locks, and carrying the count
+// over instead cost more than it saved at the calibrated threshold (docs/results/door_locking.md,
+// "Re-perform: a fresh count or the one carried over").
 template <class Door>
-using OdometryWorld =
-    TimeFeature<History<AngleOdometry<Door, 15, 4, OdometryOnResume::carry>, 2>, ProbeClock::none>;
+using OdometryWorld = TimeFeature<History<AngleOdometry<Door, 15, 4>, 2>, ProbeClock::none>;
 
 // The raw door under any stack of wrappers.
 template <class Door, class W>
