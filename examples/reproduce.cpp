@@ -145,7 +145,7 @@ int reproduce(int argc, char** argv, const World& world, bool& gathered) {
   cli.option("--grid", grid_file, "a grid file of key = value lines (the keys below, without --)");
   cli.option("--worlds", worlds, "door_locking,door_closing,valve_screwing,block_stacking or all");
   cli.option("--methods", methods,
-             "vice,lirf,lirf_verify,lirf_verify_calibrated (every run), gaifo,manual_irf,gt_state (baselines)");
+             "vice,lirf,lirf_verify,lirf_verify_calibrated,lirf_verify_platt (every run), gaifo,manual_irf,gt_state (baselines)");
   cli.option("--seeds", seeds, "seeds, e.g. 1-5 or 1,3,7 (default 1)");
   cli.option("--scale", scale, "budget scales, an axis, e.g. 0.25,1 (default 1)");
   cli.option("--lambda", lambda, "Eq. 2's lambdas, an axis (default: the task's)");

@@ -77,7 +77,7 @@ if(LIRF_BUILD_TESTS)
     add_test(NAME example_${_exp}_smoke
       COMMAND ${_exp} --fresh --episodes 10 ${_args_${_exp}} --out ${CMAKE_CURRENT_BINARY_DIR}/smoke_${_exp})
     set_tests_properties(example_${_exp}_smoke PROPERTIES LABELS example
-      PASS_REGULAR_EXPRESSION "${_exp} vice=[0-9.]+ lirf=[0-9.]+ lirf_verify=[0-9.]+ irf_accuracy=[0-9.]+ gaifo=[-0-9.]+ manual_irf=[-0-9.]+ gt=[-0-9.]+ threshold=[0-9.]+ lirf_verify_calibrated=[0-9.]+ irf_accuracy_calibrated=[0-9.]+ seconds=[0-9]+")
+      PASS_REGULAR_EXPRESSION "${_exp} vice=[0-9.]+ lirf=[0-9.]+ lirf_verify=[0-9.]+ irf_accuracy=[0-9.]+ gaifo=[-0-9.]+ manual_irf=[-0-9.]+ gt=[-0-9.]+ threshold=[0-9.]+ lirf_verify_calibrated=[0-9.]+ irf_accuracy_calibrated=[0-9.]+ lirf_verify_platt=[0-9.]+ irf_accuracy_platt=[0-9.]+ seconds=[0-9]+")
   endforeach()
   add_test(NAME example_door_manual_irf_smoke
     COMMAND door_manual_irf --checkpoint ${_smoke}/door_locking.ckpt --steps 300)

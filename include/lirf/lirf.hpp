@@ -22,5 +22,6 @@
 #include "lirf/reward/pipeline.hpp"
 #include "lirf/reward/task_reward.hpp"
 #include "lirf/reward/threshold.hpp"
+#include "lirf/reward/verdict_calibration.hpp"
 #include "lirf/reward/verify.hpp"
 #include "lirf/reward/vice.hpp"

@@ -56,6 +56,7 @@ struct SweepMethod {
 };
 inline constexpr SweepMethod sweep_methods[] = {
     {"vice", "", 0},        {"lirf", "", 0},      {"lirf_verify", "", 0}, {"lirf_verify_calibrated", "", 0},
+    {"lirf_verify_platt", "", 0},
     {"gaifo", "--gaifo", 0.8}, {"manual_irf", "--manual-irf", 0.5}, {"gt_state", "--gt", 0.8}};
 inline constexpr double lambda_ablation_cost = 0.6;  // stage 4 again, per lambda
 

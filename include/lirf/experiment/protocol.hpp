@@ -3,9 +3,11 @@
 // It runs Algorithm 1 (LirfPipeline: VICE, negatives, IRF, LIRF, resumable per stage), the
 // baselines the task supports, and the evaluations of Tables 1 and 2 and Fig. 6:
 //   - VICE, LIRF and LIRF+Verify over `episodes` episodes each (ground truth read only here);
-//   - LIRF+Verify again at the threshold calibrated on pi_R's outcomes from P and N;
+//   - LIRF+Verify again at the threshold calibrated on pi_R's outcomes from P and N, and once
+//     more with D Platt-calibrated on those outcomes, at the judge's own threshold;
 //   - IRF accuracy on fresh balanced examples (new positives, new pi_T^0 outcomes), at the
-//     judge's threshold and the calibrated one, and the single-frame D on the same examples;
+//     judge's threshold, the calibrated one and with D Platt-calibrated, and the single-frame D
+//     on the same examples;
 //   - success by the verify budget k = 1 ... max_iterations;
 //   - the positives IRF training consumed;
 //   - optionally GAIfO (task has an Expert), Manual IRF (task has a ScriptedProbe), GT-state,
@@ -337,8 +339,10 @@ ExperimentResults run_experiment(const ExperimentOptions& opt) {
   Rng verify_rng = eval_rng;
   VerifyConfig at_half;
   at_half.judge = cfg.task_reward.judge;
-  r.verify.success_rate = r.verify_calibrated.success_rate = NAN;  // "-" unless stage 4 ran
-  r.irf.accuracy = r.irf_calibrated.accuracy = NAN;                // "-" unless stage 3 ran
+  r.verify.success_rate = r.verify_calibrated.success_rate = r.verify_platt.success_rate = NAN;  // "-" unless stage 4 ran
+  r.irf.accuracy = r.irf_calibrated.accuracy = r.irf_platt.accuracy = NAN;  // "-" unless stage 3 ran
+  r.calibration.scaling = {NAN, NAN};
+  r.verify_judge_threshold = cfg.task_reward.judge.threshold;
   r.calibration.judge.threshold = Scalar(NAN);
   if (done >= Stage::lirf) {
     typename outcomes<Task>::type where_left;
@@ -363,12 +367,21 @@ ExperimentResults run_experiment(const ExperimentOptions& opt) {
     r.calibration = lirf.calibrate_threshold(calibration_rng);
     VerifyConfig calibrated = at_half;
     calibrated.judge = r.calibration.judge;
-    if (done >= Stage::lirf)
+    // D Platt-calibrated on the same scores (verdict_calibration.hpp), judged at the configured
+    // threshold; its Verify and IRF figures start from the same draws as the calibrated threshold's.
+    const CalibratedClassifier d_platt(lirf.classifier(), r.calibration.scaling);
+    Rng platt_verify_rng = verify_rng;
+    if (done >= Stage::lirf) {
       r.verify_calibrated = evaluate_verify(eval_world, lirf.task_policy(), lirf.probe_policy(), lirf.classifier(),
                                             episodes, verify_rng, calibrated);
+      r.verify_platt = evaluate_verify(eval_world, lirf.task_policy(), lirf.probe_policy(), d_platt, episodes,
+                                       platt_verify_rng, at_half);
+    }
     Rng irf_tau_rng(opt.seed + 5555);
+    Rng platt_irf_rng = irf_tau_rng;
     r.irf_calibrated =
         evaluate_irf(eval_world, lirf.probe_policy(), lirf.classifier(), examples, irf_tau_rng, r.calibration.judge);
+    r.irf_platt = evaluate_irf(eval_world, lirf.probe_policy(), d_platt, examples, platt_irf_rng, cfg.task_reward.judge);
   }
 
   if constexpr (requires(World& w, Rng& g) {

@@ -473,7 +473,8 @@ inline std::string write_sweep_report(const ReportOptions& o) {
   const std::vector<std::pair<std::string, std::string>> methods{
       {"vice", "VICE"},         {"lirf", "LIRF"},         {"lirf_verify", "LIRF+Verify"},
       {"gaifo", "GAIfO"},       {"manual_irf", "Manual IRF"}, {"gt_state", "GT State Reward"},
-      {"lirf_verify_calibrated", "LIRF+Verify, calibrated threshold (not in the paper)"}};
+      {"lirf_verify_calibrated", "LIRF+Verify, calibrated threshold (not in the paper)"},
+      {"lirf_verify_platt", "LIRF+Verify, D Platt-calibrated (not in the paper)"}};
   const std::vector<std::string> table1_worlds{"door_locking", "block_stacking", "valve_screwing"};
   int plots_drawn = 0;
   for (const std::string& g : groups) {

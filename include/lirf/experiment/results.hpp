@@ -29,12 +29,15 @@ struct ExperimentResults {
   std::vector<std::pair<std::string, std::string>> config;
 
   double vice = NAN;         // pi_T^0 (VICE)
+  double verify_judge_threshold = 0.5;  // the configured judge's threshold (the paper's 0.5)
   double lirf = NAN;         // pi_T (LIRF)
   VerifyEvaluation verify;             // LIRF+Verify at the configured judge (threshold 0.5)
   VerifyEvaluation verify_calibrated;  // LIRF+Verify at the calibrated threshold
-  JudgeCalibration calibration;        // the threshold chosen on pi_R's outcomes from P and N
+  VerifyEvaluation verify_platt;       // LIRF+Verify with D Platt-calibrated, at the judge's threshold
+  JudgeCalibration calibration;        // the threshold and the Platt scaling fitted on pi_R's outcomes from P and N
   IrfEvaluation irf;                   // the final pi_R on fresh positives and pi_T^0 outcomes
   IrfEvaluation irf_calibrated;        // the same examples at the calibrated threshold
+  IrfEvaluation irf_platt;             // the same examples with D Platt-calibrated
   IrfEvaluation single_frame;          // D alone on the same examples (no interaction)
   std::optional<IrfEvaluation> irf_stage3;  // stage 3's pi_R, when stage 4 refreshed a copy
   // Fresh positives against failures that look exactly like them (the task's aliased_negatives):
@@ -105,6 +108,13 @@ inline std::string verify_json(const VerifyEvaluation& e) {
          ", \"false_claims\": " + number(e.false_claim_rate) + ", \"mean_iterations\": " + number(e.mean_iterations) +
          ", \"success_by_budget\": " + list(e.success_by_budget) + "}";
 }
+// The raw D* the Platt-calibrated judge's threshold stands for; NaN when no scaling was fitted.
+inline double platt_raw_threshold(const ExperimentResults& r) {
+  const VerdictCalibration& c = r.calibration.scaling;
+  const double t = r.verify_judge_threshold;
+  if (!std::isfinite(c.a) || !std::isfinite(c.b) || !(t > 0 && t < 1)) return NAN;
+  return c.raw_threshold(t);
+}
 inline std::string budget_row(const char* name, const VerifyEvaluation& ev) {
   if (ev.success_by_budget.empty()) return {};
   std::string row = std::string("| ") + name + ", at most k iterations, k = 1…" +
@@ -132,6 +142,9 @@ inline std::string results_markdown(const ExperimentResults& r) {
   t += "| LIRF+Verify | " + verify_cell(r.verify) + " |\n";
   t += "| LIRF+Verify, calibrated D* > " + fixed(r.calibration.judge.threshold) + " | " +
        verify_cell(r.verify_calibrated) + " |\n";
+  t += "| LIRF+Verify, D Platt-calibrated (a " + fixed(r.calibration.scaling.a, 2) + ", b " +
+       fixed(r.calibration.scaling.b, 2) + "), D* > " + fixed(r.verify_judge_threshold) + " | " +
+       verify_cell(r.verify_platt) + " |\n";
   if (r.gaifo)
     t += "| GAIfO (" + std::to_string(r.gaifo_demonstrations) + " demonstrations) | " + fixed(r.gaifo) + " |\n";
   if (r.manual_irf)
@@ -140,6 +153,7 @@ inline std::string results_markdown(const ExperimentResults& r) {
   t += "\n";
   t += results_detail::budget_row("LIRF+Verify", r.verify);
   t += results_detail::budget_row("LIRF+Verify, calibrated", r.verify_calibrated);
+  t += results_detail::budget_row("LIRF+Verify, D Platt-calibrated", r.verify_platt);
   if (!r.outcomes.empty()) t += r.outcomes;
   const auto irf_cell = [](const IrfEvaluation& e) {
     return "accuracy " + fixed(e.accuracy) + " (positives " + fixed(e.positive_accuracy) + ", negatives " +
@@ -151,6 +165,8 @@ inline std::string results_markdown(const ExperimentResults& r) {
   t += "| IRF at the calibrated threshold " + fixed(r.calibration.judge.threshold) + " | " + irf_cell(r.irf_calibrated) +
        "; on P and N, where it was chosen: " + fixed(r.calibration.positive_rate) + " of P above, " +
        fixed(r.calibration.negative_rate) + " of N at or below |\n";
+  t += "| IRF with D Platt-calibrated (D* > " + fixed(r.verify_judge_threshold) + ", the same as raw D* > " +
+       fixed(results_detail::platt_raw_threshold(r)) + ") | " + irf_cell(r.irf_platt) + " |\n";
   if (r.irf_aliased)
     t += "| IRF on aliased pairs (fresh positives, failures that look alike) | " + irf_cell(*r.irf_aliased) +
          "; single-frame D alone " + fixed(r.single_frame_aliased->accuracy) + "; positives destroyed " +
@@ -186,15 +202,20 @@ inline std::string results_json(const ExperimentResults& r) {
   j += "},\n";
   j += "  \"success\": {\"vice\": " + number(r.vice) + ", \"lirf\": " + number(r.lirf) +
        ", \"lirf_verify\": " + number(r.verify.success_rate) +
-       ", \"lirf_verify_calibrated\": " + number(r.verify_calibrated.success_rate) + ", \"gaifo\": " + number(r.gaifo) +
+       ", \"lirf_verify_calibrated\": " + number(r.verify_calibrated.success_rate) +
+       ", \"lirf_verify_platt\": " + number(r.verify_platt.success_rate) + ", \"gaifo\": " + number(r.gaifo) +
        ", \"manual_irf\": " + number(r.manual_irf) + ", \"manual_irf_verify\": " + number(r.manual_irf_verify) +
        ", \"gt_state\": " + number(r.gt_state) + "},\n";
   j += "  \"verify\": " + verify_json(r.verify) + ",\n";
   j += "  \"verify_calibrated\": " + verify_json(r.verify_calibrated) + ",\n";
+  j += "  \"verify_platt\": " + verify_json(r.verify_platt) + ",\n";
   j += "  \"threshold\": {\"calibrated\": " + number(r.calibration.judge.threshold) +
        ", \"positive_rate\": " + number(r.calibration.positive_rate) +
        ", \"negative_rate\": " + number(r.calibration.negative_rate) + "},\n";
+  j += "  \"platt\": {\"a\": " + number(r.calibration.scaling.a) + ", \"b\": " + number(r.calibration.scaling.b) +
+       ", \"raw_threshold\": " + number(platt_raw_threshold(r)) + "},\n";
   j += "  \"irf\": " + irf_json(r.irf) + ",\n  \"irf_calibrated\": " + irf_json(r.irf_calibrated) + ",\n";
+  j += "  \"irf_platt\": " + irf_json(r.irf_platt) + ",\n";
   j += "  \"single_frame\": " + irf_json(r.single_frame) + ",\n";
   j += "  \"irf_stage3\": " + (r.irf_stage3 ? irf_json(*r.irf_stage3) : std::string("null")) + ",\n";
   j += "  \"irf_aliased\": " + (r.irf_aliased ? irf_json(*r.irf_aliased) : std::string("null")) + ",\n";
@@ -224,7 +245,9 @@ inline std::string summary_line(const ExperimentResults& r) {
          fixed(r.verify.success_rate) + " irf_accuracy=" + fixed(r.irf.accuracy) + " gaifo=" + fixed(r.gaifo) +
          " manual_irf=" + fixed(r.manual_irf) + " gt=" + fixed(r.gt_state) + " threshold=" +
          fixed(r.calibration.judge.threshold) + " lirf_verify_calibrated=" + fixed(r.verify_calibrated.success_rate) +
-         " irf_accuracy_calibrated=" + fixed(r.irf_calibrated.accuracy) + " seconds=" + fixed(r.total_seconds, 0);
+         " irf_accuracy_calibrated=" + fixed(r.irf_calibrated.accuracy) + " lirf_verify_platt=" +
+         fixed(r.verify_platt.success_rate) + " irf_accuracy_platt=" + fixed(r.irf_platt.accuracy) +
+         " seconds=" + fixed(r.total_seconds, 0);
 }
 
 }  // namespace lirf

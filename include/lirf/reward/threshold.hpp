@@ -13,7 +13,8 @@
 // balanced accuracy, and of the thresholds that reach it the middle one (the upper of two). It
 // reads no ground truth: P and N are the labels LIRF already has. It returns the Judge it was
 // given with the calibrated threshold: pass it to VerifyConfig::judge (and to evaluate_irf to
-// score the verdict Verify will use).
+// score the verdict Verify will use). From the same scores it also fits the Platt scaling of D
+// (verdict_calibration.hpp), which keeps the judge's own threshold and calibrates D instead.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -23,6 +24,7 @@
 #include "lirf/core/concepts.hpp"
 #include "lirf/core/error.hpp"
 #include "lirf/reward/probe.hpp"
+#include "lirf/reward/verdict_calibration.hpp"
 
 namespace lirf {
 
@@ -88,10 +90,13 @@ struct JudgeCalibration {
   double positive_rate = 0;  // share of P's scores the judge claims as successes
   double negative_rate = 0;  // share of N's scores it does not
   double balanced_accuracy() const { return 0.5 * (positive_rate + negative_rate); }
+  // Instead of moving the threshold: D calibrated on the same scores (CalibratedClassifier).
+  VerdictCalibration scaling;
 };
 
 // Runs pi_R from each sigma in P and in N (restoring it first), scores each run by `judge`'s
-// verdict and mode, and returns `judge` with the threshold that best separates the scores.
+// verdict and mode, and returns `judge` with the threshold that best separates the scores, and
+// the Platt scaling of D fitted on them.
 // Moves `world`; never calls success().
 template <InteractiveEnvironment World, class ProbePolicy, class C>
   requires PolicyFor<ProbePolicy, ProbeOf<World>> && Classifier<C, FrameOf<World>>
@@ -119,6 +124,7 @@ JudgeCalibration calibrate_threshold(World& world, ProbePolicy& pi_r, const C& d
   c.judge.threshold = best.threshold;
   c.positive_rate = best.positive_rate;
   c.negative_rate = best.negative_rate;
+  c.scaling = fit_verdict_calibration(p, n);
   return c;
 }
 
