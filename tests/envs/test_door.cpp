@@ -155,6 +155,19 @@ TEST_CASE("scripted expert closes and locks the door from random starts") {
   CHECK(locked >= 45);
 }
 
+// The latch's angle unwrapped from where tracking began: the ground truth a knob count must match.
+// update() reads the latch after a step and returns how far it turned.
+struct LatchTracker {
+  const DoorLock& door;
+  double latch = door.latch_angle(), unwrapped = 0;
+  double update() {
+    const double step = std::remainder(door.latch_angle() - latch, 2 * std::numbers::pi);
+    latch = door.latch_angle();
+    unwrapped += step;
+    return step;
+  }
+};
+
 // AngleOdometry reads the knob's turning from its aliased frames, which is right only while the
 // knob turns by less than 45 degrees a step; the world's roll servo bounds it at about 34.
 TEST_CASE("the task policy's knob count follows the latch under random and expert actions") {
@@ -165,17 +178,14 @@ TEST_CASE("the task policy's knob count follows the latch under random and exper
     Rng rng(2000 + episode);
     world.reset(rng);
     const DoorLock& door = world.base();
-    double latch = door.latch_angle(), unwrapped = 0;
+    LatchTracker latch{door};
     for (int t = 0; t < DoorLock::horizon; ++t) {
       DoorLock::Action a = expert.act(door, rng);
       for (int i = 0; i < a.size(); ++i)
         a[i] = episode % 2 ? Scalar(rng.uniform(-1, 1)) : std::clamp(a[i] + Scalar(0.3 * rng.normal()), Scalar(-1), Scalar(1));
       world.step(a);
-      const double step = std::remainder(door.latch_angle() - latch, 2 * std::numbers::pi);
-      latch = door.latch_angle();
-      unwrapped += step;
-      fastest = std::max(fastest, std::abs(step));
-      worst_error = std::max(worst_error, std::abs(world.turned() - unwrapped));
+      fastest = std::max(fastest, std::abs(latch.update()));
+      worst_error = std::max(worst_error, std::abs(world.turned() - latch.unwrapped));
     }
   }
   MESSAGE("fastest knob step " << fastest / deg << " degrees; largest count error " << worst_error / deg << " degrees");
@@ -195,27 +205,20 @@ TEST_CASE("the knob count carried across a probe run and a re-perform follows th
     Rng rng(3000 + episode);
     world.reset(rng);
     const DoorLock& door = world.base();
-    const double start = door.latch_angle();
-    double unwrapped = 0, latch = start;
-    auto track = [&] {
-      const double step = std::remainder(door.latch_angle() - latch, 2 * std::numbers::pi);
-      latch = door.latch_angle();
-      unwrapped += step;
-      return step;
-    };
+    LatchTracker latch{door};
     for (int attempt = 0; attempt < 2; ++attempt) {
       // A task episode cut short at a random step, so that some attempts end mid-turn.
       const int steps = 10 + static_cast<int>(rng.uniform(0, DoorLock::horizon - 10));
       for (int t = 0; t < steps; ++t) {
         world.step(expert.act(door, rng));
-        track();
+        latch.update();
       }
       scripted_pull(world.base(), rng);
-      const double before = unwrapped;
+      const double before = latch.unwrapped;
       world.resume(rng);
-      track();
-      largest_probe_turn = std::max(largest_probe_turn, std::abs(unwrapped - before));
-      worst_error = std::max(worst_error, std::abs(world.turned() - unwrapped));
+      latch.update();
+      largest_probe_turn = std::max(largest_probe_turn, std::abs(latch.unwrapped - before));
+      worst_error = std::max(worst_error, std::abs(world.turned() - latch.unwrapped));
     }
   }
   MESSAGE("largest knob turn over a probe run and the hand-back " << largest_probe_turn / deg

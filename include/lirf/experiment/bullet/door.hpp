@@ -54,9 +54,9 @@ LirfPipelineConfig config(const ExperimentOptions& o) {
   // doors: pi_R learns not to shut them, or LIRF would learn to leave doors open for it to shut).
   c.negative_rollouts = NegativeRollouts::mixed;
   c.irf_steps = scaled(40'000, o.scale);  // 800 probe episodes
-  // Stage 4 is most of the run. With the knob count pi_T finds the latch turn within the first
-  // 200k steps (docs/results/door_locking.md, "pi_T counts its knob turns"); without it, it
-  // needed 800k and still missed on two seeds in five.
+  // Stage 4 is most of the run. With the knob count pi_T finds the latch turn in well under this
+  // budget, and without the count a budget several times larger still left seeds short
+  // (docs/results/door_locking.md, "pi_T counts its knob turns" and "Stage 4 budget and batch").
   c.lirf_steps = scaled(300'000, o.scale);
   // pi_T starts from scratch (fine-tuned, it lost pi_T^0's door closing), and a copy of pi_R
   // keeps learning on pi_T's outcomes so that pi_T cannot settle on states the stage-3 pi_R
