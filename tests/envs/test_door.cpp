@@ -397,6 +397,36 @@ TEST_CASE("probe reset moves only the robot") {
   CHECK(world.observe().segment<3>(12).isApprox(world.knob_position()));
 }
 
+// The paper's IRF robot has a fixed handle of its own "so that it will not affect the state of
+// the latch": the probe's grip takes the handle, never the knob, which the task's grip takes.
+TEST_CASE("the probe's grip takes the handle but never the knob") {
+  DoorLock world;
+  Rng rng(12);
+  world.restore(closed_door(10));  // locked
+  REQUIRE(world.locked());
+  const auto knob = world.knob_position();
+  const btVector3 at_knob(knob[0], knob[1] - Scalar(0.04), knob[2]);
+  const DoorLock::State start =
+      DoorLock::make_state(btVector3(btScalar(0.03), btScalar(-0.01), btScalar(0.02)), 0, 10 * deg, at_knob, 0, 0, true);
+  DoorLock::Action grip_and_roll = DoorLock::Action::Zero();
+  grip_and_roll[3] = 1;  // roll as fast as the servo goes
+  grip_and_roll[4] = 1;
+  // The task robot at the knob takes it and turns the latch out of the window.
+  world.restore(start);
+  world.step(grip_and_roll);
+  CHECK(world.grasp() == DoorGrasp::knob);
+  for (int t = 0; t < 3; ++t) world.step(grip_and_roll);
+  CHECK(std::abs(world.latch_angle() - 10 * deg) > 30 * deg);
+  CHECK_FALSE(world.locked());
+  // The probe at the same place grips nothing, rolls in vain, and the door stays locked.
+  world.restore(start);
+  auto probe = world.probe();
+  for (int t = 0; t < 4; ++t) probe.step(grip_and_roll);
+  CHECK(world.grasp() == DoorGrasp::none);
+  CHECK(world.latch_angle() == doctest::Approx(10 * deg).epsilon(0.05));
+  CHECK(world.locked());
+}
+
 TEST_CASE("resume after the probe brings the task hand home and keeps door and latch") {
   DoorLock world;
   Rng rng(10);

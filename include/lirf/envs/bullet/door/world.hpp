@@ -30,6 +30,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <span>
@@ -133,9 +134,13 @@ class Door : public DoorSpec {
       world_->record(viz::Recorder::Event::probe_reset);
       return observe();
     }
-    // The IRF's reward comes from the classifier, not from the world: reward 0.
+    // The IRF's reward comes from the classifier, not from the world: reward 0. The probe's
+    // grip takes the fixed pull handle only, never the knob: the paper gives its IRF policy an
+    // extra handle "so that it will not affect the state of the latch" (appendix), and a probe
+    // that could turn the knob learned, once refreshed on pi_T's outcomes, to unlock some
+    // locked doors before pulling (docs/results/door_locking.md, "The probe grips the handle only").
     Step<Observation> step(const Action& a) {
-      world_->drive(checked(a, probe_step_where));
+      world_->drive(checked(a, probe_step_where), Grippable::handle);
       world_->record(viz::Recorder::Event::step);
       return {observe(), 0, false};
     }
@@ -480,9 +485,12 @@ class Door : public DoorSpec {
   // One control step: grasp/release, then 12 physics steps of servoing. Contacts cached from
   // the previous step are dropped first, so the world at a control-step boundary equals one
   // rebuilt from state(): replaying from a restored state retraces the original trajectory.
-  void drive(const Action& u) {
+  // What a grip may take: the task robot either part within reach, the probe the handle alone.
+  enum class Grippable { knob_or_handle, handle };
+
+  void drive(const Action& u, Grippable grippable = Grippable::knob_or_handle) {
     world_.forget_contacts();
-    update_grasp(u[4]);
+    update_grasp(u[4], grippable);
     grip_ = u[4];
     const btVector3 velocity(u[0] * max_speed, u[1] * max_speed, u[2] * max_speed);
     const btScalar roll_rate = u[3] * max_roll_rate;
@@ -514,10 +522,12 @@ class Door : public DoorSpec {
     physics_.hand->applyTorque(btVector3(0, -torque, 0));
   }
 
-  void update_grasp(Scalar grip) {
+  void update_grasp(Scalar grip, Grippable grippable) {
     if (grip > 0 && grasp_ == DoorGrasp::none) {
       const btVector3& p = physics_.hand->getCenterOfMassPosition();
-      const btScalar to_knob = p.distance(physics_.knob->getCenterOfMassPosition());
+      const btScalar to_knob = grippable == Grippable::handle
+                                   ? std::numeric_limits<btScalar>::infinity()
+                                   : p.distance(physics_.knob->getCenterOfMassPosition());
       const btScalar to_handle = p.distance(handle_point());
       if (std::min(to_knob, to_handle) > reach) return;
       // Hold the part at the depth (along the leaf normal) where the hand caught it, so that
