@@ -46,19 +46,10 @@ TEST_CASE("best threshold rejects empty sets and scores outside zero to one") {
 }
 
 TEST_CASE("a calibrated threshold keeps the successes a shy D puts under one half") {
-  // D(shut) = 0.45: the gentle pull leaves a locked door shut, so 0.5 calls every success a failure.
-  struct ShyD {
-    using Observation = Vec<3>;
-    Scalar logit(const Vec<3>& o) const { return 10 * (Scalar(0.1) - o[0]) - Scalar(1.2); }
-    Scalar probability(const Vec<3>& o) const { return lirf::sigmoid(logit(o)); }
-  } d;
+  ShyD d;
   lirf::Rng rng(4);
   GuardedWorld world;
-  std::vector<MiniDoor::State> p, n;
-  for (int i = 0; i < 10; ++i) {
-    p.push_back(world.sample_success(rng));
-    n.push_back(MiniDoor::State(0, rng.uniform(80, 100) * deg));  // shut, unlocked: the pull opens it
-  }
+  const auto [p, n] = shut_doors(world, rng);
   auto gentle = lirf::testing::ConstantPolicy<Vec<4>, Vec<1>>{Vec<1>(0.7f)};
   lirf::JudgeCalibration c;
   {

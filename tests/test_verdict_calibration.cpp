@@ -7,14 +7,6 @@ using namespace reward_test;
 namespace {
 double logit(double p) { return std::log(p / (1 - p)); }
 Scalar sig(double z) { return static_cast<Scalar>(1 / (1 + std::exp(-z))); }
-
-// D(shut) = 0.45, as in test_threshold: the gentle pull leaves a locked door shut, so at 0.5
-// every success reads as a failure.
-struct ShyD {
-  using Observation = Vec<3>;
-  Scalar logit(const Vec<3>& o) const { return 10 * (Scalar(0.1) - o[0]) - Scalar(1.2); }
-  Scalar probability(const Vec<3>& o) const { return lirf::sigmoid(logit(o)); }
-};
 static_assert(lirf::Classifier<lirf::CalibratedClassifier<ShyD>, Vec<3>>);
 }  // namespace
 
@@ -116,11 +108,7 @@ TEST_CASE("a Platt-calibrated D keeps the successes a shy D puts under one half,
 
   lirf::Rng rng(4);
   GuardedWorld world;
-  std::vector<MiniDoor::State> p, n;
-  for (int i = 0; i < 10; ++i) {
-    p.push_back(world.sample_success(rng));
-    n.push_back(MiniDoor::State(0, rng.uniform(80, 100) * deg));  // shut, unlocked: the pull opens it
-  }
+  const auto [p, n] = shut_doors(world, rng);
   auto gentle = lirf::testing::ConstantPolicy<Vec<4>, Vec<1>>{Vec<1>(0.7f)};
   lirf::JudgeCalibration c;
   {

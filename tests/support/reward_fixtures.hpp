@@ -47,6 +47,25 @@ struct SliderD {
   Scalar probability(const Vec<3>& o) const { return lirf::sigmoid(logit(o)); }
 };
 
+// D(shut) = 0.45: the gentle pull leaves a locked door shut, so D* > 0.5 calls every success a
+// failure. For the threshold and the verdict's calibration.
+struct ShyD {
+  using Observation = Vec<3>;
+  Scalar logit(const Vec<3>& o) const { return 10 * (Scalar(0.1) - o[0]) - Scalar(1.2); }
+  Scalar probability(const Vec<3>& o) const { return lirf::sigmoid(logit(o)); }
+};
+
+// Ten locked doors (P) and ten shut, unlocked ones that a pull opens (N), from `world`.
+template <class W>
+std::pair<std::vector<MiniDoor::State>, std::vector<MiniDoor::State>> shut_doors(W& world, lirf::Rng& rng) {
+  std::vector<MiniDoor::State> p, n;
+  for (int i = 0; i < 10; ++i) {
+    p.push_back(world.sample_success(rng));
+    n.push_back(MiniDoor::State(0, rng.uniform(80, 100) * deg));
+  }
+  return {p, n};
+}
+
 inline PullProbe pull(Scalar a) {
   PullProbe p;
   p.action = Vec<1>(a);
