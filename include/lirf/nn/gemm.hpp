@@ -5,13 +5,14 @@
 // multiple of the SIMD width, L column-major and read in place (a column of L is a few
 // packets), B read by broadcast, so nothing is packed. narrow_product(): outputs of 1-4 rows as
 // dot products. The summation order is fixed by the sizes alone, so results repeat run to run.
+#include <type_traits>
+
 #include <Eigen/Core>
 
 #include "lirf/core/types.hpp"
 
-// GCC 12 warns falsely inside Eigen's AVX-512 ptranspose (an intentionally undefined register;
-// transpose() is kept out of line so the warning is raised here) and on the packet type as a
-// template argument.
+// GCC 12 warns falsely inside Eigen's packet intrinsics (an intentionally undefined register)
+// where they are inlined here, and on the packet type as a template argument.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wignored-attributes"
@@ -168,15 +169,23 @@ void narrow_product(const Scalar* lt, const Scalar* b, Index cols, Scalar* c, co
   }
 }
 
+// The packet transpose() moves blocks with: at most 8 floats. Eigen's 16 x 16 ptranspose draws
+// GCC 12's false -Wuninitialized wherever GCC compiles it out of line, outside this header's
+// pragma (seen on an AVX-512 machine in some translation units and not others), so with AVX-512
+// the blocks are 8 x 8 of its half packets (AVX's), the same bits.
+using TransposePacket = std::conditional_t<(width > 8), typename ei::unpacket_traits<Packet>::half, Packet>;
+inline constexpr int transpose_width = ei::unpacket_traits<TransposePacket>::size;
+
 // out (Cols x Rows) = in^T, both column-major.
 template <int Rows, int Cols> EIGEN_DONT_INLINE void transpose(const Scalar* in, Scalar* out) {
-  if constexpr (enabled && Rows % width == 0 && Cols % width == 0) {
-    for (int j = 0; j < Cols; j += width)
-      for (int i = 0; i < Rows; i += width) {
-        ei::PacketBlock<Packet, width> blk;
-        for (int k = 0; k < width; ++k) blk.packet[k] = ei::ploadu<Packet>(in + (j + k) * Rows + i);
+  constexpr int w = transpose_width;
+  if constexpr (enabled && Rows % w == 0 && Cols % w == 0) {
+    for (int j = 0; j < Cols; j += w)
+      for (int i = 0; i < Rows; i += w) {
+        ei::PacketBlock<TransposePacket, w> blk;
+        for (int k = 0; k < w; ++k) blk.packet[k] = ei::ploadu<TransposePacket>(in + (j + k) * Rows + i);
         ei::ptranspose(blk);
-        for (int k = 0; k < width; ++k) ei::pstoreu(out + (i + k) * Cols + j, blk.packet[k]);
+        for (int k = 0; k < w; ++k) ei::pstoreu(out + (i + k) * Cols + j, blk.packet[k]);
       }
   } else {
     for (int j = 0; j < Cols; ++j)
