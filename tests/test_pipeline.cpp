@@ -54,6 +54,13 @@ TEST_CASE("pipeline stages run in order and report what they produced") {
   CHECK(mine.balanced_accuracy() == direct.balanced_accuracy());
   CHECK(mine.judge.threshold >= 0);
   CHECK(mine.judge.threshold < 1);
+  // D calibrated by that calibration's Platt scaling, as the pipeline hands it out.
+  const auto d_cal = lirf.calibrated_classifier(mine);
+  CHECK(&d_cal.uncalibrated() == &lirf.classifier());
+  CHECK(d_cal.calibration().a == mine.scaling.a);
+  CHECK(d_cal.calibration().b == mine.scaling.b);
+  const auto o = lirf::frame(env);
+  CHECK(d_cal.logit(o) == static_cast<lirf::Scalar>(mine.scaling.calibrated_logit(lirf.classifier().logit(o))));
   CHECK(lirf.irf_report().episodes == 40);
   CHECK(lirf.irf_report().positive_episodes == 20);
   CHECK(lirf.probe_policy().steps() == 120);

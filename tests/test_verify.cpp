@@ -59,4 +59,47 @@ TEST_CASE("evaluate_verify reports ground truth success against the iteration bu
   for (int h : ev.iterations_histogram) total += h;
   CHECK(total == 40);
   CHECK(ev.iterations_histogram[0] == 0);
+  // A gentle pull neither locks a door nor unlocks one.
+  CHECK(ev.probe_completed_rate == 0.0);
+  CHECK(ev.probe_undid_rate == 0.0);
+}
+
+// Turns the latch 60 degrees and pushes the door a little: the latch ends in the lock window
+// (90 +- 10 -> 30 +- 10) with the door still open, so the task is not done.
+struct TurnTwiceNoShut {
+  using Observation = Vec<3>;
+  using Action = Vec<2>;
+  int t = 0;
+  void begin_episode() { t = 0; }
+  Action act(const Observation&, lirf::Rng&, bool) {
+    const int k = t++;
+    return Action(k == 0 ? 0.2f : 0.0f, k < 2 ? -1.0f : 0.0f);
+  }
+};
+
+TEST_CASE("evaluate_verify counts the episodes whose probe finished the task or undid it") {
+  SUBCASE("a probe that pushes the door shut locks doors the task robot left open") {
+    lirf::Rng rng(3);
+    MiniDoor env;
+    TurnTwiceNoShut pi_t;
+    auto push = pull(-1.0f);
+    SliderD d;
+    const auto ev = lirf::evaluate_verify(env, pi_t, push, d, 40, rng);
+    CHECK(ev.success_by_budget[0] >= 0.9);  // read after the first verification
+    CHECK(ev.probe_completed_rate >= 0.9);
+    CHECK(ev.probe_completed_rate <= ev.success_rate);
+    CHECK(ev.probe_undid_rate == 0.0);
+  }
+  SUBCASE("a yank rattles the latch of a door the task robot locked") {
+    lirf::Rng rng(3);
+    MiniDoor env;
+    TurnOncePolicy pi_t;
+    auto yank = pull(1.0f);
+    SliderD d;
+    const auto ev = lirf::evaluate_verify(env, pi_t, yank, d, 40, rng);
+    // The second perform locks the door (latch 30 +- 10); the yank turns it 15 degrees further
+    // out, past the 40-degree window unless it started below 25, and the pull opens it.
+    CHECK(ev.probe_undid_rate >= 0.5);
+    CHECK(ev.probe_completed_rate == 0.0);
+  }
 }

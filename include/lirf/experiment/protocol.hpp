@@ -369,7 +369,7 @@ ExperimentResults run_experiment(const ExperimentOptions& opt) {
     calibrated.judge = r.calibration.judge;
     // D Platt-calibrated on the same scores (verdict_calibration.hpp), judged at the configured
     // threshold; its Verify and IRF figures start from the same draws as the calibrated threshold's.
-    const CalibratedClassifier d_platt(lirf.classifier(), r.calibration.scaling);
+    const auto d_platt = lirf.calibrated_classifier(r.calibration);
     Rng platt_verify_rng = verify_rng;
     if (done >= Stage::lirf) {
       r.verify_calibrated = evaluate_verify(eval_world, lirf.task_policy(), lirf.probe_policy(), lirf.classifier(),

@@ -106,6 +106,7 @@ inline std::string irf_json(const IrfEvaluation& e) {
 inline std::string verify_json(const VerifyEvaluation& e) {
   return "{\"success\": " + number(e.success_rate) + ", \"claimed\": " + number(e.claimed_rate) +
          ", \"false_claims\": " + number(e.false_claim_rate) + ", \"mean_iterations\": " + number(e.mean_iterations) +
+         ", \"probe_completed\": " + number(e.probe_completed_rate) + ", \"probe_undid\": " + number(e.probe_undid_rate) +
          ", \"success_by_budget\": " + list(e.success_by_budget) + "}";
 }
 // The raw D* the Platt-calibrated judge's threshold stands for; NaN when no scaling was fitted.
@@ -137,7 +138,8 @@ inline std::string results_markdown(const ExperimentResults& r) {
   t += "| LIRF | " + fixed(r.lirf) + " |\n";
   const auto verify_cell = [](const VerifyEvaluation& v) {
     return fixed(v.success_rate) + " (mean " + fixed(v.mean_iterations, 2) + " iterations, false claims " +
-           fixed(v.false_claim_rate, 2) + ")";
+           fixed(v.false_claim_rate, 2) + "; the probe completed " + fixed(v.probe_completed_rate, 2) + ", undid " +
+           fixed(v.probe_undid_rate, 2) + ")";
   };
   t += "| LIRF+Verify | " + verify_cell(r.verify) + " |\n";
   t += "| LIRF+Verify, calibrated D* > " + fixed(r.calibration.judge.threshold) + " | " +

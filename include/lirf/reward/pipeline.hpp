@@ -555,6 +555,13 @@ class LirfPipeline {
     return lirf::calibrate_threshold(env_, probe_policy(), vice_.classifier(), p_, n_, rng, cfg_.task_reward.judge);
   }
 
+  // D with the Platt scaling of a calibration (calibrate_threshold(rng).scaling): a Classifier
+  // that Verify and evaluate_irf judge at the paper's 0.5. It refers to this pipeline's D, so
+  // the pipeline must outlive it.
+  CalibratedClassifier<ClassifierType> calibrated_classifier(const JudgeCalibration& c) const {
+    return CalibratedClassifier<ClassifierType>(vice_.classifier(), c.scaling);
+  }
+
   const Config& config() const { return cfg_; }
   Env& env() { return env_; }
   TaskAgent& initial_task_policy() { return task0_; }  // pi_T^0 (VICE)

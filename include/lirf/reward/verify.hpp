@@ -50,6 +50,10 @@ struct VerifyIteration {
 struct NoVerifyCallback {
   void operator()(const VerifyIteration&) const {}
 };
+// Called with the 1-based iteration after each perform, before the probe touches the world.
+struct NoPerformCallback {
+  void operator()(int) const {}
+};
 
 template <class TaskPolicy, class ProbePolicy, class C>
 class Verifier {
@@ -58,12 +62,13 @@ class Verifier {
       : pi_t_(pi_t), pi_r_(pi_r), d_(d), cfg_((cfg.validate(), cfg)) {}
 
   // Runs Alg. 2 on the world as it is now (the caller sets it up, e.g. env.reset(rng)).
-  template <InteractiveEnvironment Env, class OnIteration = NoVerifyCallback>
+  template <InteractiveEnvironment Env, class OnIteration = NoVerifyCallback, class OnPerform = NoPerformCallback>
     requires PolicyFor<TaskPolicy, Env> && PolicyFor<ProbePolicy, ProbeOf<Env>> && Classifier<C, FrameOf<Env>>
-  VerifyResult run(Env& env, Rng& rng, OnIteration&& on_iteration = {}) {
+  VerifyResult run(Env& env, Rng& rng, OnIteration&& on_iteration = {}, OnPerform&& on_perform = {}) {
     VerifyResult r;
     for (int i = 1; i <= cfg_.max_iterations; ++i) {
       perform(env, rng);
+      on_perform(i);
       r.d_star = probe_verdict(env, pi_r_, d_, rng, cfg_.judge);
       r.iterations = i;
       r.claimed_success = cfg_.judge.claims_success(r.d_star);
@@ -111,13 +116,20 @@ struct VerifyEvaluation {
   double claimed_rate = 0;     // episodes that stopped with a claim of success
   double false_claim_rate = 0; // claimed success, ground truth failure
   double mean_iterations = 0;
+  // What the probe itself did to the task, by ground truth read just before and just after each
+  // verification: episodes in which some verification turned a failure into a success (the
+  // probe finished the task robot's work), and in which one turned a success into a failure
+  // (the probe undid it).
+  double probe_completed_rate = 0;
+  double probe_undid_rate = 0;
   // success_by_budget[k - 1]: ground-truth success rate had the budget been k iterations (Fig. 6);
   // k = 1 is plain "perform, then verify once".
   std::vector<double> success_by_budget;
   std::vector<int> iterations_histogram;  // [k - 1]: episodes that used exactly k iterations
 };
 
-// Resets the world for each episode, runs Alg. 2, and reads success() after every verification.
+// Resets the world for each episode, runs Alg. 2, and reads success() after every perform and
+// after every verification.
 // One pass gives every budget: a run with budget k ends where this run stood after iteration
 // min(k, stop).
 template <InteractiveEnvironment Env, class TaskPolicy, class ProbePolicy, class C>
@@ -134,9 +146,18 @@ VerifyEvaluation evaluate_verify(Env& env, TaskPolicy& pi_t, ProbePolicy& pi_r, 
   std::vector<bool> gt(static_cast<std::size_t>(k_max));
   for (int e = 0; e < episodes; ++e) {
     env.reset(rng);
-    const VerifyResult r = verifier.run(env, rng, [&](const VerifyIteration& it) {
-      gt[static_cast<std::size_t>(it.iteration - 1)] = env.success();
-    });
+    bool performed = false, completed = false, undid = false;
+    const VerifyResult r = verifier.run(
+        env, rng,
+        [&](const VerifyIteration& it) {
+          const bool now = env.success();
+          completed = completed || (!performed && now);
+          undid = undid || (performed && !now);
+          gt[static_cast<std::size_t>(it.iteration - 1)] = now;
+        },
+        [&](int) { performed = env.success(); });
+    ev.probe_completed_rate += completed;
+    ev.probe_undid_rate += undid;
     const bool ok = gt[static_cast<std::size_t>(r.iterations - 1)];
     for (int k = 1; k <= k_max; ++k)
       ev.success_by_budget[static_cast<std::size_t>(k - 1)] += gt[static_cast<std::size_t>(std::min(k, r.iterations) - 1)];
@@ -151,6 +172,8 @@ VerifyEvaluation evaluate_verify(Env& env, TaskPolicy& pi_t, ProbePolicy& pi_r, 
   ev.claimed_rate /= episodes;
   ev.false_claim_rate /= episodes;
   ev.mean_iterations /= episodes;
+  ev.probe_completed_rate /= episodes;
+  ev.probe_undid_rate /= episodes;
   return ev;
 }
 
