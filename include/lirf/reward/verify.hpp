@@ -146,16 +146,16 @@ VerifyEvaluation evaluate_verify(Env& env, TaskPolicy& pi_t, ProbePolicy& pi_r, 
   std::vector<bool> gt(static_cast<std::size_t>(k_max));
   for (int e = 0; e < episodes; ++e) {
     env.reset(rng);
-    bool performed = false, completed = false, undid = false;
+    bool success_before_verify = false, completed = false, undid = false;
     const VerifyResult r = verifier.run(
         env, rng,
         [&](const VerifyIteration& it) {
           const bool now = env.success();
-          completed = completed || (!performed && now);
-          undid = undid || (performed && !now);
+          completed = completed || (!success_before_verify && now);
+          undid = undid || (success_before_verify && !now);
           gt[static_cast<std::size_t>(it.iteration - 1)] = now;
         },
-        [&](int) { performed = env.success(); });
+        [&](int) { success_before_verify = env.success(); });
     ev.probe_completed_rate += completed;
     ev.probe_undid_rate += undid;
     const bool ok = gt[static_cast<std::size_t>(r.iterations - 1)];
