@@ -119,10 +119,11 @@ EIGEN_STRONG_INLINE void sweep(const Scalar* lb, Index ldl, Index depth, const S
   tail<NP, tile_cols - 1>(cols - c, lb, ldl, depth, b + c * cs, rs, cs, row, c, out);
 }
 
-// Out of line on purpose: inlined into a large caller (a benchmark's timing loop, a network's
-// backward pass) GCC 12 allocated the 4 x 6 tile's 24 accumulators worse, and the ReLU-gated
-// product lost up to a fifth of its speed; compiled on its own, every caller gets the same loop. A call
-// per block of rows (at least a million flops at SAC's shapes) costs nothing.
+// Out of line on purpose: inlined into a large caller (the kernels benchmark's timing loop),
+// GCC 12 allocated the 4 x 6 tile's 24 accumulators worse and the ReLU-gated product lost up to a
+// fifth of its speed; compiled on its own, every caller gets the same loop. The tiles' FMAs are
+// explicit, so inlining cannot change a sum. A call per block of rows (at least a million flops
+// at SAC's shapes) costs nothing.
 template <int NP, class Out>
 EIGEN_DONT_INLINE void row_block(const Scalar* l, Index ldl, Index depth, const Scalar* b, Index rs, Index cs,
                Index cols, Index row, const Out& out) {
